@@ -1,0 +1,55 @@
+# Reproduction harness for Aziz (2025). `make help` lists every target.
+SHELL := /bin/bash
+PY ?= python3.11
+VENV ?= .venv
+PYTHON := $(VENV)/bin/python
+PROFILE ?= quick
+EXECUTOR ?= local
+WORKERS ?=
+RESULTS ?= results
+ARGS ?=
+export AZIZ_DATA_DIR ?= $(abspath ../shared/data)
+WORKERS_FLAG := $(if $(WORKERS),--workers $(WORKERS),)
+
+.PHONY: help setup test test-fast smoke reproduce-ch3 figures bench clean-results
+
+help: ## this list
+	@grep -E '^[a-zA-Z0-9_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  %-16s %s\n", $$1, $$2}'
+	@echo ""
+	@echo "  variables: PROFILE=smoke|quick|full (default quick)  EXECUTOR=local|ray  WORKERS=N  RESULTS=dir"
+	@echo "             AZIZ_DATA_DIR (data sets; default ../shared/data)"
+
+$(VENV)/.installed: pyproject.toml
+	@test -x $(PYTHON) || $(PY) -m venv $(VENV)
+	$(PYTHON) -m pip install -q --upgrade pip
+	# torch first and pinned: this machine holds its CPU build; an unpinned torch pulls a CUDA build
+	$(PYTHON) -m pip install -q torch==2.13.0
+	$(PYTHON) -m pip install -q -e '.[test]'
+	@touch $@
+
+setup: $(VENV)/.installed ## create .venv (if missing) and install the project with its test extras
+
+test: setup ## the test suite (about 12 minutes on 2 cores)
+	$(PYTHON) -m pytest -q $(ARGS)
+
+test-fast: setup ## the tests that take seconds (no sweeps, no Ray)
+	$(PYTHON) -m pytest -q -m "not slow and not ray" $(ARGS)
+
+smoke: setup ## every chapter that exists, at the smoke budget
+	@for ch in $$($(PYTHON) -c "from harness.config import chapters; print(' '.join(c for c in chapters() if c.startswith('ch')))"); do \
+		$(PYTHON) -m harness run $$ch --profile smoke --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RESULTS) || exit $$?; \
+	done
+
+reproduce-ch3: setup ## chapter 3 at PROFILE (default quick): runs what is missing, then writes the report
+	$(PYTHON) -m harness run ch3 --profile $(PROFILE) --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RESULTS) $(ARGS)
+
+figures: setup ## redraw every chapter's figures, tables and REPORT.md from the records present (no training)
+	@for p in smoke quick full; do for ch in $$($(PYTHON) -c "from harness.config import chapters; print(' '.join(c for c in chapters() if c.startswith('ch')))"); do \
+		if [ -d $(RESULTS)/$$p/$$ch ]; then $(PYTHON) -m harness report $$ch --profile $$p --results $(RESULTS) || exit $$?; fi; \
+	done; done
+
+bench: setup ## speed and memory benchmarks, each against its named peer in the same run
+	$(PYTHON) bench/run_all.py
+
+clean-results: ## delete smoke results (quick and full records are kept)
+	rm -rf $(RESULTS)/smoke

@@ -1,0 +1,349 @@
+"""Chapter configs: one YAML file per chapter, with the three profiles, expanded into jobs.
+
+A chapter config (``reproductions/chN/config.yaml``) has these top-level keys:
+
+``chapter``, ``title``
+    Names.
+``algorithms``
+    Name → ``{algo, policy, hyperparams, env_hyperparams, label, source}``: ``algo`` names a class
+    in :data:`harness.algorithms.ALGORITHMS`; ``hyperparams`` are its constructor arguments (checked
+    against its signature); ``env_hyperparams`` override them per env; ``source`` says where the
+    values come from.
+``envs``
+    Env id → ``{kwargs, label, entry_point}``: ``kwargs`` go to ``gymnasium.make``; ``entry_point``
+    (``module:Class``) registers an env that gymnasium does not know yet.
+``experiments``
+    Name → ``{kind, description, algorithms, envs, thesis_ids, profiles}``; ``profiles`` maps
+    ``smoke``/``quick``/``full`` to the budget (see :data:`RL_PROFILE_KEYS`).
+``normalisation``, ``reference``
+    Free-form data the chapter's report reads (reference scores, the thesis's numbers).
+
+Every unknown key, algorithm, env or profile is an error that names the value and the accepted
+ones; nothing falls back to a silent default.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import importlib
+import inspect
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from harness.errors import ConfigError, unknown
+
+PROFILES = ("smoke", "quick", "full")
+KINDS = ("rl",)
+
+CHAPTER_KEYS = {"chapter", "title", "algorithms", "envs", "experiments", "normalisation", "reference", "notes"}
+ALGORITHM_KEYS = {"algo", "policy", "hyperparams", "env_hyperparams", "label", "source"}
+ENV_KEYS = {"kwargs", "label", "entry_point"}
+EXPERIMENT_KEYS = {"kind", "description", "algorithms", "envs", "thesis_ids", "profiles"}
+
+# What a profile of an RL experiment may say, with a check for each value.
+RL_PROFILE_KEYS: dict[str, str] = {
+    "seeds": "number of seeds (0..n-1) or a list of seeds",
+    "total_timesteps": "env steps per run (> 0)",
+    "eval_freq": "env steps between evaluations (> 0)",
+    "n_eval_episodes": "deterministic episodes per evaluation (> 0)",
+    "final_eval_episodes": "episodes to re-evaluate the best model with at the end (>= 0; Table 3.3 uses 100)",
+    "checkpoint_freq": "env steps between checkpoints of model and replay buffer (> 0)",
+    "max_episode_steps": "optional cap on episode length (> 0), to keep smoke runs short",
+    "n_envs": "parallel training envs (DummyVecEnv, > 0)",
+    "algorithms": "subset of the experiment's algorithms",
+    "envs": "subset of the experiment's envs",
+    "hyperparams": "per-algorithm overrides: {algorithm: {param: value}}",
+    "torch_threads": "torch threads per job (default 1)",
+    "estimated_steps_per_s": "throughput per algorithm for the time estimate: {algorithm: steps/s}",
+}
+_POSITIVE_INT = ("total_timesteps", "eval_freq", "n_eval_episodes", "checkpoint_freq", "max_episode_steps", "n_envs", "torch_threads")
+
+REPRODUCTIONS = Path(__file__).resolve().parents[1] / "reproductions"
+# Extra folders holding chapter-like packages (``<dir>/<name>/config.yaml``), separated by ':'.
+# Lets users benchmark their own experiments through the same machinery (and the tests use it).
+CHAPTERS_ENV = "AZIZ_CHAPTERS"
+
+
+def chapter_roots() -> list[Path]:
+    roots = [REPRODUCTIONS]
+    for extra in filter(None, os.environ.get(CHAPTERS_ENV, "").split(os.pathsep)):
+        roots.append(Path(extra))
+    return roots
+
+
+def chapter_dir(chapter: str) -> Path:
+    for root in chapter_roots():
+        if (root / chapter / "config.yaml").exists():
+            return root / chapter
+    raise unknown("chapter", chapter, chapters())
+
+
+@dataclass(frozen=True)
+class Job:
+    """One seeded unit of work: (chapter, experiment, algorithm, env, seed) and its resolved config."""
+
+    chapter: str
+    experiment: str
+    kind: str
+    algorithm: str
+    env: str
+    seed: int
+    profile: str
+    config: dict[str, Any] = field(hash=False, compare=False)
+
+    @property
+    def config_hash(self) -> str:
+        return config_hash(self.config)
+
+    @property
+    def name(self) -> str:
+        """Folder name: derived from the identity and the config hash, never from a counter."""
+        return f"{self.algorithm}__{self.env}__seed{self.seed}__{self.config_hash}"
+
+    def record_dir(self, results_root: Path) -> Path:
+        return Path(results_root) / self.profile / self.chapter / self.experiment / self.name
+
+    @property
+    def label(self) -> str:
+        return f"{self.chapter}/{self.experiment} {self.algorithm} {self.env} seed {self.seed}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "chapter": self.chapter,
+            "experiment": self.experiment,
+            "kind": self.kind,
+            "algorithm": self.algorithm,
+            "env": self.env,
+            "seed": self.seed,
+            "profile": self.profile,
+            "config": self.config,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "Job":
+        return cls(**d)
+
+
+def config_hash(config: dict[str, Any]) -> str:
+    blob = json.dumps(config, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:8]
+
+
+def chapters() -> list[str]:
+    """Chapters that have a config, in order (``ch3``, ``ch4``, ..., then extra ones)."""
+    found: list[str] = []
+    for root in chapter_roots():
+        pattern = "ch*/config.yaml" if root == REPRODUCTIONS else "*/config.yaml"
+        for p in sorted(root.glob(pattern)) if root.is_dir() else []:
+            if p.parent.name not in found:
+                found.append(p.parent.name)
+    return sorted(found, key=lambda c: (not c.startswith("ch"), int("".join(ch for ch in c if ch.isdigit()) or 0), c))
+
+
+def _check_keys(where: str, got: dict[str, Any], accepted: set[str]) -> None:
+    if not isinstance(got, dict):
+        raise ConfigError(f"{where} must be a mapping, got {type(got).__name__}")
+    for key in got:
+        if key not in accepted:
+            raise unknown(f"key in {where}:", key, sorted(accepted))
+
+
+def load_chapter(chapter: str, path: Path | None = None) -> dict[str, Any]:
+    """Read and validate a chapter's config (``reproductions/<chapter>/config.yaml``)."""
+    if path is None:
+        known = chapters()
+        if chapter not in known:
+            raise unknown("chapter", chapter, known)
+        path = chapter_dir(chapter) / "config.yaml"
+    try:
+        with open(path) as fh:
+            cfg = yaml.safe_load(fh)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"malformed config {str(path)!r}{where}: {getattr(exc, 'problem', exc)}") from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read config {str(path)!r}: {exc.strerror}") from None
+    if not isinstance(cfg, dict):
+        raise ConfigError(f"malformed config {str(path)!r}: top level must be a mapping")
+    validate_chapter(cfg, source=str(path))
+    return cfg
+
+
+def validate_chapter(cfg: dict[str, Any], source: str = "config") -> None:
+    from harness.algorithms import check_hyperparams, known_algorithms
+
+    _check_keys(source, cfg, CHAPTER_KEYS)
+    for req in ("chapter", "experiments"):
+        if req not in cfg:
+            raise ConfigError(f"{source}: missing required key {req!r}")
+    algos = cfg.get("algorithms") or {}
+    envs = cfg.get("envs") or {}
+    _check_keys(f"{source}: algorithms", algos, set(algos))
+    for name, spec in algos.items():
+        _check_keys(f"algorithm {name!r}", spec, ALGORITHM_KEYS)
+        if "algo" not in spec:
+            raise ConfigError(f"algorithm {name!r}: missing required key 'algo' (one of: {', '.join(known_algorithms())})")
+        if spec["algo"] not in known_algorithms():
+            raise unknown(f"algo of {name!r}:", spec["algo"], known_algorithms())
+        check_hyperparams(spec["algo"], spec.get("hyperparams") or {}, where=f"algorithm {name!r}")
+        for env_id, hp in (spec.get("env_hyperparams") or {}).items():
+            if env_id not in envs:
+                raise unknown(f"env in env_hyperparams of {name!r}:", env_id, list(envs))
+            check_hyperparams(spec["algo"], hp or {}, where=f"algorithm {name!r} on {env_id}")
+    for env_id, spec in envs.items():
+        _check_keys(f"env {env_id!r}", spec or {}, ENV_KEYS)
+    for exp_name, exp in cfg["experiments"].items():
+        _check_keys(f"experiment {exp_name!r}", exp, EXPERIMENT_KEYS)
+        kind = exp.get("kind", "rl")
+        if kind not in KINDS:
+            raise unknown(f"kind of experiment {exp_name!r}:", kind, KINDS)
+        for a in exp.get("algorithms", []):
+            if a not in algos:
+                raise unknown(f"algorithm in experiment {exp_name!r}:", a, list(algos))
+        for e in exp.get("envs", []):
+            if e not in envs:
+                raise unknown(f"env in experiment {exp_name!r}:", e, list(envs))
+        profiles = exp.get("profiles") or {}
+        for p, budget in profiles.items():
+            if p not in PROFILES:
+                raise unknown(f"profile in experiment {exp_name!r}:", p, PROFILES)
+            _validate_rl_profile(f"{exp_name}.{p}", budget or {}, exp, algos)
+
+
+def _validate_rl_profile(where: str, budget: dict[str, Any], exp: dict[str, Any], algos: dict[str, Any]) -> None:
+    from harness.algorithms import check_hyperparams
+
+    _check_keys(f"profile {where}", budget, set(RL_PROFILE_KEYS))
+    for key in ("total_timesteps", "eval_freq", "n_eval_episodes", "checkpoint_freq"):
+        if key not in budget:
+            raise ConfigError(f"profile {where}: missing required key {key!r} ({RL_PROFILE_KEYS[key]})")
+    for key in _POSITIVE_INT:
+        if key in budget:
+            v = budget[key]
+            if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
+                raise ConfigError(f"profile {where}: {key} must be a positive integer, got {v!r}")
+    fe = budget.get("final_eval_episodes", 0)
+    if not isinstance(fe, int) or isinstance(fe, bool) or fe < 0:
+        raise ConfigError(f"profile {where}: final_eval_episodes must be an integer >= 0, got {fe!r}")
+    seeds = budget.get("seeds", 1)
+    if isinstance(seeds, bool) or not (
+        (isinstance(seeds, int) and seeds > 0)
+        or (isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds))
+    ):
+        raise ConfigError(f"profile {where}: seeds must be a positive count or a non-empty list of non-negative integers, got {seeds!r}")
+    for sub, universe in (("algorithms", exp.get("algorithms", [])), ("envs", exp.get("envs", []))):
+        for name in budget.get(sub, []) or []:
+            if name not in universe:
+                raise unknown(f"{sub[:-1]} in profile {where}:", name, universe)
+    for name, hp in (budget.get("hyperparams") or {}).items():
+        if name not in exp.get("algorithms", []):
+            raise unknown(f"algorithm in hyperparams of profile {where}:", name, exp.get("algorithms", []))
+        check_hyperparams(algos[name]["algo"], hp or {}, where=f"profile {where}, algorithm {name!r}")
+
+
+def seeds_of(budget: dict[str, Any]) -> list[int]:
+    seeds = budget.get("seeds", 1)
+    return list(range(seeds)) if isinstance(seeds, int) else list(seeds)
+
+
+def resolve_jobs(chapter_cfg: dict[str, Any], experiment: str, profile: str) -> list[Job]:
+    """Expand one experiment at one profile into its jobs (algorithm × env × seed)."""
+    if profile not in PROFILES:
+        raise unknown("profile", profile, PROFILES)
+    chapter = chapter_cfg["chapter"]
+    exps = chapter_cfg["experiments"]
+    if experiment not in exps:
+        raise unknown(f"experiment of {chapter}:", experiment, list(exps))
+    exp = exps[experiment]
+    profiles = exp.get("profiles") or {}
+    if profile not in profiles:
+        raise unknown(f"profile of {chapter}/{experiment}:", profile, list(profiles))
+    budget = profiles[profile] or {}
+    algos = budget.get("algorithms") or exp.get("algorithms", [])
+    envs = budget.get("envs") or exp.get("envs", [])
+    jobs: list[Job] = []
+    for algo_name in algos:
+        spec = chapter_cfg["algorithms"][algo_name]
+        for env_id in envs:
+            hp = copy.deepcopy(spec.get("hyperparams") or {})
+            hp.update(copy.deepcopy((spec.get("env_hyperparams") or {}).get(env_id) or {}))
+            hp.update(copy.deepcopy((budget.get("hyperparams") or {}).get(algo_name) or {}))
+            env_spec = chapter_cfg["envs"].get(env_id) or {}
+            resolved = {
+                "algo": spec["algo"],
+                "policy": spec.get("policy", "MlpPolicy"),
+                "hyperparams": hp,
+                "env_id": env_id,
+                "env_kwargs": copy.deepcopy(env_spec.get("kwargs") or {}),
+                "env_entry_point": env_spec.get("entry_point"),
+                "total_timesteps": budget["total_timesteps"],
+                "eval_freq": budget["eval_freq"],
+                "n_eval_episodes": budget["n_eval_episodes"],
+                "final_eval_episodes": budget.get("final_eval_episodes", 0),
+                "checkpoint_freq": budget["checkpoint_freq"],
+                "max_episode_steps": budget.get("max_episode_steps"),
+                "n_envs": budget.get("n_envs", 1),
+                "torch_threads": budget.get("torch_threads", 1),
+            }
+            for seed in seeds_of(budget):
+                jobs.append(Job(chapter, experiment, exp.get("kind", "rl"), algo_name, env_id, seed, profile, resolved))
+    return jobs
+
+
+def parse_target(target: str) -> tuple[str, str | None]:
+    """``ch3`` → (ch3, None): every experiment; ``ch3/baselines`` or ``ch3.baselines`` → one."""
+    for sep in ("/", "."):
+        if sep in target:
+            chapter, experiment = target.split(sep, 1)
+            return chapter, experiment
+    return target, None
+
+
+def jobs_for(target: str, profile: str) -> tuple[dict[str, Any], list[Job]]:
+    """The jobs of ``ch3`` (all experiments) or ``ch3/baselines`` at ``profile``."""
+    if profile not in PROFILES:
+        raise unknown("profile", profile, PROFILES)
+    chapter, experiment = parse_target(target)
+    if chapter not in chapters():
+        all_exps = [f"{c}/{e}" for c in chapters() for e in load_chapter(c)["experiments"]]
+        raise unknown("experiment", target, chapters() + all_exps)
+    cfg = load_chapter(chapter)
+    names = [experiment] if experiment is not None else list(cfg["experiments"])
+    if experiment is not None and experiment not in cfg["experiments"]:
+        raise unknown("experiment", target, [chapter] + [f"{chapter}/{e}" for e in cfg["experiments"]])
+    jobs: list[Job] = []
+    for name in names:
+        # Naming one experiment asks for that profile; a whole chapter runs those that have it.
+        if experiment is not None or profile in (cfg["experiments"][name].get("profiles") or {}):
+            jobs.extend(resolve_jobs(cfg, name, profile))
+    if not jobs:
+        have = sorted({p for e in cfg["experiments"].values() for p in (e.get("profiles") or {})})
+        raise unknown(f"profile of {chapter}:", profile, have)
+    return cfg, jobs
+
+
+def import_object(path: str) -> Any:
+    """``package.module:attr`` or ``package.module.attr`` → the object."""
+    if ":" in path:
+        mod, attr = path.split(":", 1)
+    else:
+        mod, attr = path.rsplit(".", 1)
+    return getattr(importlib.import_module(mod), attr)
+
+
+def constructor_params(cls: type) -> set[str]:
+    params: set[str] = set()
+    for klass in inspect.getmro(cls):
+        if "__init__" in vars(klass):
+            sig = inspect.signature(klass.__init__)
+            params |= {n for n, p in sig.parameters.items() if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
+            if not any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values()):
+                break
+    return params - {"self"}

@@ -1,0 +1,73 @@
+"""Time estimates for a sweep, printed before it starts.
+
+Throughput comes first from complete records of the same algorithm and env (measured here or
+wherever the records came from), then from the profile's ``estimated_steps_per_s``, then from the
+table below: env steps per second of one job on one core of the reference machine (2-core x86_64,
+torch 2.13 CPU, one torch thread), measured with ``make bench`` and the sweeps of chapter 3.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from harness.config import Job
+from harness.records import Record
+
+# steps/s on Hopper-v4 (one core, updates included); heavier envs are scaled by ENV_FACTOR.
+DEFAULT_STEPS_PER_S = {"sac": 60.0, "td3": 100.0, "ddpg": 110.0, "ppo": 700.0, "tqc": 35.0, "cdsac": 60.0}
+ENV_FACTOR = {"Humanoid-v4": 0.55, "Ant-v4": 0.8}
+# Fixed cost per job: interpreter start, imports, env construction.
+JOB_OVERHEAD_S = 6.0
+
+
+def measured_steps_per_s(jobs: list[Job], results_root: Path) -> dict[tuple[str, str], float]:
+    """Mean measured steps/s per (algo, env) among complete records of these experiments."""
+    seen: dict[tuple[str, str], list[float]] = {}
+    dirs = {job.record_dir(results_root).parent for job in jobs}
+    for d in dirs:
+        for sub in d.glob("*/summary.json") if d.exists() else []:
+            summ = Record(sub.parent).summary()
+            if not summ or summ.get("status") != "done":
+                continue
+            sps = (summ.get("metrics") or {}).get("steps_per_s")
+            if sps:
+                key = (summ["config"]["algo"], summ["config"]["env_id"])
+                seen.setdefault(key, []).append(float(sps))
+    return {k: sum(v) / len(v) for k, v in seen.items()}
+
+
+def job_seconds(job: Job, measured: dict[tuple[str, str], float]) -> float:
+    cfg = job.config
+    algo, env = cfg["algo"], cfg["env_id"]
+    sps = measured.get((algo, env))
+    if sps is None:
+        sps = DEFAULT_STEPS_PER_S.get(algo, 60.0) * ENV_FACTOR.get(env, 1.0)
+    steps = cfg["total_timesteps"]
+    n_evals = max(1, steps // cfg["eval_freq"])
+    max_len = cfg.get("max_episode_steps") or 1000
+    # deterministic evaluation runs at roughly 1500 env steps/s; assume full-length episodes
+    eval_s = n_evals * cfg["n_eval_episodes"] * max_len / 1500.0 + cfg.get("final_eval_episodes", 0) * max_len / 1500.0
+    return JOB_OVERHEAD_S + steps / sps + eval_s
+
+
+def estimate(jobs: list[Job], results_root: Path, workers: int) -> tuple[float, float]:
+    """(wall-clock seconds on ``workers`` workers, total CPU seconds) for ``jobs``."""
+    if not jobs:
+        return 0.0, 0.0
+    measured = measured_steps_per_s(jobs, results_root)
+    costs = sorted((job_seconds(j, measured) for j in jobs), reverse=True)
+    loads = [0.0] * max(1, workers)
+    for c in costs:  # longest job first onto the least-loaded worker
+        i = loads.index(min(loads))
+        loads[i] += c
+    return max(loads), sum(costs)
+
+
+def human(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 48 * 3600:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:.1f} days"

@@ -1,0 +1,56 @@
+"""One plot style for every chapter: fixed colours per algorithm, PNG and PDF side by side."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+# Colours follow the thesis's Figure 3.4 where it names them (C-DSAC/SAC orange, DDPG green,
+# PPO brown, TD3 violet); the others are distinct.
+COLORS = {
+    "cdsac": "#ff7f0e",
+    "sac": "#1f77b4",
+    "ddpg": "#2ca02c",
+    "ppo": "#8c564b",
+    "td3": "#9467bd",
+    "tqc": "#d62728",
+    "cdsac_grid": "#e377c2",
+    "cdsac_auto": "#bcbd22",
+    "sac_cdsac_code": "#17becf",
+}
+_FALLBACK = ["#7f7f7f", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896", "#c5b0d5"]
+
+
+def color(name: str) -> str:
+    if name in COLORS:
+        return COLORS[name]
+    return _FALLBACK[hash(name) % len(_FALLBACK)]
+
+
+def style() -> None:
+    plt.rcParams.update({
+        "figure.dpi": 110, "savefig.dpi": 150, "axes.grid": True, "grid.alpha": 0.3,
+        "axes.spines.top": False, "axes.spines.right": False, "font.size": 9, "legend.fontsize": 8,
+        "legend.frameon": False,
+    })
+
+
+def save(fig, stem: Path) -> list[Path]:
+    """Write ``stem.png`` and ``stem.pdf``; returns both paths."""
+    stem = Path(stem)
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
+    fig.tight_layout()
+    for p in paths:
+        fig.savefig(p, bbox_inches="tight")
+    plt.close(fig)
+    return paths
+
+
+def budget_note(ax, text: str) -> None:
+    """A small grey label in the corner: the budget a figure was made with."""
+    ax.text(0.99, 0.01, text, transform=ax.transAxes, ha="right", va="bottom", fontsize=6, color="0.45")

@@ -1,0 +1,271 @@
+"""RL jobs: an SB3 algorithm trained with periodic deterministic evaluation, checkpoints and resume.
+
+Protocol (thesis 3.5.2): every ``eval_freq`` env steps, ``n_eval_episodes`` episodes with the
+deterministic (mean) policy on an evaluation env seeded apart from the training env
+(``seed + EVAL_SEED_OFFSET``). The best model so far is kept as ``best_model.zip`` and, when
+``final_eval_episodes > 0``, re-evaluated at the end on fresh episodes (Table 3.3 uses 100).
+
+Every ``checkpoint_freq`` env steps the model and the replay buffer are saved under
+``checkpoint/step_N/`` and ``checkpoint/latest.json`` is switched to it atomically. A job that
+finds a checkpoint resumes from it: the curve keeps its rows up to the checkpoint's step, wall time
+continues from the checkpoint's, and training goes on to ``total_timesteps``. The resumed run is
+continuous but not bit-identical to an uninterrupted one: the simulator state of the episode in
+progress is not saved, so training restarts with a fresh episode.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from harness.records import Record, read_csv, read_json, write_csv_atomic, write_json_atomic
+from harness.seeding import EVAL_SEED_OFFSET, seed_everything
+
+CURVE_COLUMNS = ["step", "wall_time_s", "eval_return_mean", "eval_return_std", "eval_ep_len_mean"]
+PROGRESS_INTERVAL_S = 2.0
+
+
+def make_vec_env(env_id: str, env_kwargs: dict[str, Any], seed: int, n_envs: int = 1, max_episode_steps: int | None = None,
+                 entry_point: str | None = None):
+    """A Monitor-wrapped DummyVecEnv of ``n_envs`` copies, seeded ``seed, seed+1, ...``."""
+    import gymnasium as gym
+    from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
+
+    import envs  # noqa: F401  registers the project's own environments
+
+    if entry_point is not None and env_id not in gym.registry:
+        gym.register(id=env_id, entry_point=entry_point)
+    kwargs = dict(env_kwargs)
+    if max_episode_steps is not None:
+        kwargs["max_episode_steps"] = int(max_episode_steps)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*is out of date.*")
+        warnings.filterwarnings("ignore", category=DeprecationWarning)
+        return sb3_make_vec_env(lambda: gym.make(env_id, **kwargs), n_envs=n_envs, seed=seed)
+
+
+def _callback_class():
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class HarnessCallback(BaseCallback):
+        """Evaluates, keeps the best model, checkpoints and reports progress, on env-step counts."""
+
+        def __init__(self, runner: "RLRun"):
+            super().__init__(verbose=0)
+            self.runner = runner
+            self.train_metrics: dict[str, float] = {}
+
+        def _on_step(self) -> bool:
+            r = self.runner
+            for key, value in self.model.logger.name_to_value.items():
+                if key.startswith("train/"):
+                    self.train_metrics[key] = float(value)
+            n = self.num_timesteps
+            if n >= r.next_eval:
+                r.evaluate(self.model, n, self.train_metrics)
+                while r.next_eval <= n:
+                    r.next_eval += r.cfg["eval_freq"]
+            if n >= r.next_checkpoint:
+                r.checkpoint(self.model, n)
+                while r.next_checkpoint <= n:
+                    r.next_checkpoint += r.cfg["checkpoint_freq"]
+            r.report_progress(n)
+            return True
+
+    return HarnessCallback
+
+
+class RLRun:
+    """The state of one RL job while it runs."""
+
+    def __init__(self, job, rec: Record):
+        self.job = job
+        self.rec = rec
+        self.cfg = job.config
+        self.rows: list[dict[str, Any]] = []
+        self.best_mean = -np.inf
+        self.best_step: int | None = None
+        self.wall_offset = 0.0
+        self.t0 = time.perf_counter()
+        self.next_eval = self.cfg["eval_freq"]
+        self.next_checkpoint = self.cfg["checkpoint_freq"]
+        self._last_progress = 0.0
+        self.eval_env = None
+        self.resumed_from: int | None = None
+        self.off_policy = False
+
+    # -- bookkeeping -------------------------------------------------------------------------
+    def wall_time(self) -> float:
+        return self.wall_offset + (time.perf_counter() - self.t0)
+
+    def report_progress(self, step: int, force: bool = False) -> None:
+        now = time.perf_counter()
+        if not force and now - self._last_progress < PROGRESS_INTERVAL_S:
+            return
+        self._last_progress = now
+        last = self.rows[-1]["eval_return_mean"] if self.rows else None
+        write_json_atomic(
+            self.rec.progress_path,
+            {"step": int(step), "total": int(self.cfg["total_timesteps"]), "wall_time_s": self.wall_time(),
+             "last_eval_return": last, "pid": os.getpid()},
+        )
+
+    def evaluate(self, model, step: int, train_metrics: dict[str, float] | None = None) -> None:
+        from stable_baselines3.common.evaluation import evaluate_policy
+
+        returns, lengths = evaluate_policy(
+            model, self.eval_env, n_eval_episodes=self.cfg["n_eval_episodes"], deterministic=True,
+            return_episode_rewards=True, warn=False,
+        )
+        row: dict[str, Any] = {
+            "step": int(step),
+            "wall_time_s": self.wall_time(),
+            "eval_return_mean": float(np.mean(returns)),
+            "eval_return_std": float(np.std(returns)),
+            "eval_ep_len_mean": float(np.mean(lengths)),
+        }
+        row.update(train_metrics or {})
+        self.rows.append(row)
+        write_csv_atomic(self.rec.curve_path, self.rows, self._columns())
+        if row["eval_return_mean"] > self.best_mean:
+            self.best_mean = row["eval_return_mean"]
+            self.best_step = int(step)
+            tmp = self.rec.path / ".best_model.tmp.zip"
+            model.save(tmp)
+            os.replace(tmp, self.rec.best_model_path)
+        self.report_progress(step, force=True)
+
+    def _columns(self) -> list[str]:
+        cols = list(CURVE_COLUMNS)
+        for row in self.rows:
+            for k in row:
+                if k not in cols:
+                    cols.append(k)
+        return cols
+
+    def checkpoint(self, model, step: int) -> None:
+        ckdir = self.rec.checkpoint_dir
+        final = ckdir / f"step_{step}"
+        tmp = ckdir / f".step_{step}.tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        model.save(tmp / "model.zip")
+        if self.off_policy:
+            model.save_replay_buffer(tmp / "replay_buffer.pkl")
+        write_json_atomic(tmp / "meta.json", {
+            "step": int(step), "wall_time_s": self.wall_time(), "best_mean": float(self.best_mean),
+            "best_step": self.best_step, "n_rows": len(self.rows),
+            "next_eval": self.next_eval, "next_checkpoint": step + self.cfg["checkpoint_freq"],
+        })
+        shutil.rmtree(final, ignore_errors=True)
+        os.replace(tmp, final)
+        write_json_atomic(ckdir / "latest.json", {"step": int(step), "dir": final.name})
+        for old in ckdir.glob("step_*"):
+            if old != final:
+                shutil.rmtree(old, ignore_errors=True)
+
+    def latest_checkpoint(self) -> tuple[Path, dict[str, Any]] | None:
+        latest = self.rec.checkpoint_dir / "latest.json"
+        if not latest.exists():
+            return None
+        info = read_json(latest)
+        d = self.rec.checkpoint_dir / info["dir"]
+        if not (d / "meta.json").exists() or not (d / "model.zip").exists():
+            return None
+        return d, read_json(d / "meta.json")
+
+
+def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
+    """Train, evaluate and checkpoint one RL job; returns its final metrics."""
+    from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+    from harness.algorithms import algorithm_class, build_kwargs
+
+    cfg = job.config
+    seed_everything(job.seed, torch_threads=cfg.get("torch_threads", 1))
+    cls = algorithm_class(cfg["algo"])
+    run = RLRun(job, rec)
+    run.off_policy = issubclass(cls, OffPolicyAlgorithm)
+    def env_for(seed: int, n: int):
+        return make_vec_env(cfg["env_id"], cfg["env_kwargs"], seed, n, cfg.get("max_episode_steps"), cfg.get("env_entry_point"))
+
+    env = env_for(job.seed, cfg.get("n_envs", 1))
+    run.eval_env = env_for(job.seed + EVAL_SEED_OFFSET, 1)
+    kwargs = build_kwargs(cfg["hyperparams"], int(np.prod(env.action_space.shape)))
+    notes: list[str] = []
+    if run.off_policy:
+        # A buffer larger than the run never wraps, so capping it at the run's length changes
+        # nothing but the memory it takes (and the size of its checkpoints).
+        default_size = 1_000_000
+        size = kwargs.get("buffer_size", default_size)
+        if size > cfg["total_timesteps"]:
+            kwargs["buffer_size"] = int(cfg["total_timesteps"])
+            notes.append(f"buffer_size {size} capped at total_timesteps {cfg['total_timesteps']} (never wraps)")
+
+    ck = run.latest_checkpoint()
+    if ck is not None:
+        ckdir, meta = ck
+        model = cls.load(ckdir / "model.zip", env=env, device="cpu")
+        if run.off_policy and (ckdir / "replay_buffer.pkl").exists():
+            model.load_replay_buffer(ckdir / "replay_buffer.pkl")
+        # Continue the random streams from somewhere new rather than replaying the first ones.
+        model.set_random_seed(job.seed + int(meta["step"]))
+        run.rows = [r for r in read_csv(rec.curve_path) if r.get("step") is not None and r["step"] <= meta["step"]]
+        run.best_mean = meta["best_mean"]
+        run.best_step = meta["best_step"]
+        run.wall_offset = meta["wall_time_s"]
+        run.next_eval = meta["next_eval"]
+        run.next_checkpoint = meta["next_checkpoint"]
+        run.resumed_from = int(meta["step"])
+        write_csv_atomic(rec.curve_path, run.rows, run._columns())
+        seed_everything(job.seed + int(meta["step"]), torch_threads=cfg.get("torch_threads", 1))
+    else:
+        for stale in (rec.curve_path, rec.best_model_path):
+            if stale.exists():
+                stale.unlink()
+        model = cls(cfg["policy"], env, seed=job.seed, verbose=0, device="cpu", **kwargs)
+
+    remaining = cfg["total_timesteps"] - model.num_timesteps
+    callback = _callback_class()(run)
+    if remaining > 0:
+        model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=False, progress_bar=False)
+    steps = int(model.num_timesteps)
+    if not run.rows or run.rows[-1]["step"] < steps:
+        run.evaluate(model, steps, callback.train_metrics)
+    train_wall = run.wall_time()
+
+    metrics: dict[str, Any] = {
+        "total_timesteps": steps,
+        "final_eval_return": run.rows[-1]["eval_return_mean"],
+        "best_eval_return": float(run.best_mean),
+        "best_eval_step": run.best_step,
+        "train_wall_time_s": train_wall,
+        "steps_per_s": steps / train_wall if train_wall > 0 else None,
+        "resumed_from_step": run.resumed_from,
+        "n_eval_points": len(run.rows),
+    }
+    n_final = cfg.get("final_eval_episodes", 0)
+    if n_final and rec.best_model_path.exists():
+        from stable_baselines3.common.evaluation import evaluate_policy
+
+        best = cls.load(rec.best_model_path, device="cpu")
+        final_env = env_for(job.seed + 2 * EVAL_SEED_OFFSET, 1)
+        returns, _ = evaluate_policy(best, final_env, n_eval_episodes=n_final, deterministic=True, return_episode_rewards=True, warn=False)
+        metrics["best_model_eval_mean"] = float(np.mean(returns))
+        metrics["best_model_eval_std"] = float(np.std(returns))
+        metrics["best_model_eval_episodes"] = int(n_final)
+        final_env.close()
+    if notes:
+        metrics["notes"] = notes
+    run.report_progress(steps, force=True)
+    env.close()
+    run.eval_env.close()
+    # The job is complete: its checkpoints are no longer needed to resume it.
+    shutil.rmtree(rec.checkpoint_dir, ignore_errors=True)
+    return metrics

@@ -1,0 +1,87 @@
+"""Run one job and leave its record: ``job.json`` first, ``summary.json`` last.
+
+The summary holds the resolved config, seed, versions, git commit, host, wall time, status, the
+error and traceback if the job failed, and the job's final and best metrics. A job that raises is
+recorded as failed; :func:`run_job` itself never raises for a job's own error, so a sweep goes on.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import fcntl
+import os
+import time
+import traceback
+from pathlib import Path
+from typing import Any, Callable
+
+from harness.config import Job
+from harness.records import Record, write_json_atomic
+from harness.versions import git_commit, host, versions
+
+
+def _kind_runner(kind: str) -> Callable[..., dict[str, Any]]:
+    if kind == "rl":
+        from harness.rl import run_rl_job
+
+        return run_rl_job
+    from harness.errors import unknown
+
+    raise unknown("job kind", kind, ["rl"])
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def run_job(job: Job | dict[str, Any], results_root: str | Path, data_dir: str | None = None) -> dict[str, Any]:
+    """Run ``job`` unless its record is complete. Returns ``{job, status, record, ...}``.
+
+    ``status`` is ``done``, ``skipped`` (already complete), ``failed`` or ``busy`` (another
+    process holds the record's lock).
+    """
+    if isinstance(job, dict):
+        job = Job.from_dict(job)
+    rec = Record(job.record_dir(results_root))
+    base = {"job": job.name, "label": job.label, "record": str(rec.path)}
+    if rec.state() == "complete":
+        return {**base, "status": "skipped"}
+    rec.path.mkdir(parents=True, exist_ok=True)
+    lock_fh = open(rec.path / ".lock", "w")
+    try:
+        fcntl.flock(lock_fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        lock_fh.close()
+        return {**base, "status": "busy"}
+    try:
+        if rec.state() == "complete":  # finished by another process while we waited
+            return {**base, "status": "skipped"}
+        previous = rec.summary()
+        if previous is not None:  # a failed attempt: keep it beside the new one
+            os.replace(rec.summary_path, rec.path / f"summary.failed-{int(time.time())}.json")
+        write_json_atomic(rec.job_path, {**job.to_dict(), "config_hash": job.config_hash, "started": _now()})
+        summary: dict[str, Any] = {
+            **job.to_dict(),
+            "config_hash": job.config_hash,
+            "versions": versions(),
+            "git_commit": git_commit(),
+            "host": host(),
+            "started": _now(),
+            "pid": os.getpid(),
+        }
+        t0 = time.perf_counter()
+        try:
+            metrics = _kind_runner(job.kind)(job, rec, data_dir=data_dir)
+            summary.update(status="done", metrics=metrics, error=None, traceback=None)
+        except Exception as exc:  # the job's own failure: recorded, never raised
+            summary.update(status="failed", metrics=None, error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())
+        summary["wall_time_s"] = time.perf_counter() - t0
+        summary["finished"] = _now()
+        write_json_atomic(rec.summary_path, summary)
+        out = {**base, "status": summary["status"], "wall_time_s": summary["wall_time_s"]}
+        if summary["status"] == "failed":
+            out["error"] = summary["error"]
+        return out
+    finally:
+        fcntl.flock(lock_fh, fcntl.LOCK_UN)
+        lock_fh.close()

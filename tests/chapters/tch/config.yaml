@@ -1,0 +1,45 @@
+# A tiny chapter for the harness's own tests: Pendulum-v1, a few hundred steps per job.
+chapter: tch
+title: Harness test chapter
+envs:
+  Pendulum-v1: {label: Pendulum}
+  FailingPendulum-v0: {label: "Pendulum that raises at step 150", entry_point: "tests.failing_env:FailingPendulum"}
+algorithms:
+  sac:
+    algo: sac
+    hyperparams: {learning_starts: 100, batch_size: 32, policy_kwargs: {net_arch: [32, 32]}}
+  td3:
+    algo: td3
+    hyperparams: {learning_starts: 100, batch_size: 32, action_noise: {type: normal, sigma: 0.1}, policy_kwargs: {net_arch: [32, 32]}}
+  ppo:
+    algo: ppo
+    hyperparams: {n_steps: 128, batch_size: 32, n_epochs: 2, policy_kwargs: {net_arch: [32, 32]}}
+experiments:
+  basic:
+    kind: rl
+    description: two algorithms, two seeds
+    algorithms: [sac, ppo]
+    envs: [Pendulum-v1]
+    profiles:
+      smoke: {seeds: 2, total_timesteps: 400, eval_freq: 200, n_eval_episodes: 1, final_eval_episodes: 1, checkpoint_freq: 200, max_episode_steps: 100}
+  resume:
+    kind: rl
+    description: a short job and a long one, to be killed part-way
+    algorithms: [sac, td3]
+    envs: [Pendulum-v1]
+    profiles:
+      smoke:
+        seeds: 1
+        total_timesteps: 4000
+        eval_freq: 250
+        n_eval_episodes: 1
+        checkpoint_freq: 500
+        max_episode_steps: 100
+        hyperparams: {sac: {learning_starts: 3900}}
+  failing:
+    kind: rl
+    description: one job that raises, one that doesn't
+    algorithms: [sac]
+    envs: [FailingPendulum-v0, Pendulum-v1]
+    profiles:
+      smoke: {seeds: 1, total_timesteps: 300, eval_freq: 150, n_eval_episodes: 1, checkpoint_freq: 300, max_episode_steps: 100}

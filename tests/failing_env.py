@@ -1,0 +1,17 @@
+"""An env that raises part-way, to test that a failing job is recorded and the sweep goes on."""
+
+from gymnasium.envs.classic_control.pendulum import PendulumEnv
+
+
+class FailingPendulum(PendulumEnv):
+    FAIL_AT = 150
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._steps = 0
+
+    def step(self, action):
+        self._steps += 1
+        if self._steps >= self.FAIL_AT:
+            raise RuntimeError(f"simulated crash at env step {self._steps}")
+        return super().step(action)

@@ -1,0 +1,28 @@
+"""Chapter 3's whole pipeline at the smoke budget, as `make reproduce-ch3 PROFILE=smoke` runs it."""
+
+import subprocess
+
+import pytest
+
+from tests.conftest import ROOT, harness_cmd
+
+pytestmark = pytest.mark.slow
+
+
+def test_reproduce_ch3_smoke(tmp_path):
+    p = subprocess.run(harness_cmd("run", "ch3", "--profile", "smoke", "--results", str(tmp_path), "--no-progress"),
+                       capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    assert "failed 0" in p.stdout
+    out = tmp_path / "smoke" / "ch3"
+    report = (out / "REPORT.md").read_text()
+    assert "SMOKE budget" in report
+    for env in ("Hopper-v4", "Ant-v4", "HalfCheetah-v4", "Walker2d-v4", "Humanoid-v4"):
+        assert (out / "figures" / f"fig_3_4_{env}.png").stat().st_size > 10_000
+    assert (out / "figures" / "rliable_aggregates.png").exists() and (out / "figures" / "rliable_profiles.png").exists()
+    for fid in ("Tab 3.1", "Tab 3.2", "Fig 3.4", "Tab 3.3", "rliable"):
+        assert f"| {fid} |" in report
+    # the rerun skips every complete record
+    p2 = subprocess.run(harness_cmd("run", "ch3", "--profile", "smoke", "--results", str(tmp_path), "--no-report"),
+                        capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert p2.returncode == 0 and "done 0," in p2.stdout and "failed 0" in p2.stdout

@@ -1,0 +1,97 @@
+"""Chapter configs: validation with clear errors, job expansion, identity and hashing."""
+
+import copy
+
+import pytest
+import yaml
+
+from harness import config
+from harness.errors import ConfigError
+
+
+def test_chapters_include_ch3_and_the_test_chapter():
+    chs = config.chapters()
+    assert "ch3" in chs and "tch" in chs
+    assert chs.index("ch3") < chs.index("tch")
+
+
+def test_ch3_smoke_expands_to_the_baseline_matrix():
+    cfg, jobs = config.jobs_for("ch3", "smoke")
+    base = [j for j in jobs if j.experiment == "baselines"]
+    assert {j.algorithm for j in base} >= {"sac", "td3", "ddpg", "ppo"}
+    assert {j.env for j in base} == {"Hopper-v4", "Ant-v4", "HalfCheetah-v4", "Walker2d-v4", "Humanoid-v4"}
+    humanoid_sac = next(j for j in base if j.algorithm == "sac" and j.env == "Humanoid-v4")
+    hopper_sac = next(j for j in base if j.algorithm == "sac" and j.env == "Hopper-v4")
+    assert humanoid_sac.config["hyperparams"]["ent_coef"] == 0.05  # Table 3.2
+    assert hopper_sac.config["hyperparams"]["ent_coef"] == 0.2
+    assert hopper_sac.config["hyperparams"]["learning_starts"] == 100  # smoke override
+
+
+def test_full_profile_has_thesis_budget():
+    _, jobs = config.jobs_for("ch3/baselines", "full")
+    assert len(jobs) == 4 * 5 * 5
+    assert all(j.config["total_timesteps"] == 1_000_000 and j.config["eval_freq"] == 1000 for j in jobs)
+    assert all(j.config["final_eval_episodes"] == 100 for j in jobs)
+
+
+def test_job_identity_is_stable_and_hash_tracks_config():
+    _, jobs = config.jobs_for("tch/basic", "smoke")
+    _, again = config.jobs_for("tch/basic", "smoke")
+    assert [j.name for j in jobs] == [j.name for j in again]
+    assert len({j.name for j in jobs}) == len(jobs)
+    j = jobs[0]
+    changed = config.Job(j.chapter, j.experiment, j.kind, j.algorithm, j.env, j.seed, j.profile,
+                         {**j.config, "total_timesteps": 999})
+    assert changed.config_hash != j.config_hash
+    assert config.Job.from_dict(j.to_dict()).name == j.name
+
+
+@pytest.mark.parametrize("target, profile, match", [
+    ("ch99", "smoke", "unknown experiment 'ch99'"),
+    ("ch3/nope", "smoke", "unknown experiment 'ch3/nope'"),
+    ("ch3", "fast", "unknown profile 'fast' (accepted: smoke, quick, full)"),
+])
+def test_unknown_names_are_errors_naming_the_value(target, profile, match):
+    with pytest.raises(ConfigError, match=match.replace("(", r"\(").replace(")", r"\)")):
+        config.jobs_for(target, profile)
+
+
+def _tch():
+    return yaml.safe_load((config.chapter_dir("tch") / "config.yaml").read_text())
+
+
+@pytest.mark.parametrize("mutate, match", [
+    (lambda c: c.update(colour="red"), "unknown key in .*: 'colour'"),
+    (lambda c: c["algorithms"]["sac"].update(algo="sacc"), "unknown algo of 'sac': 'sacc'"),
+    (lambda c: c["algorithms"]["sac"]["hyperparams"].update(learning_rte=1e-3), "unknown hyperparameter .* 'learning_rte'"),
+    (lambda c: c["experiments"]["basic"]["algorithms"].append("a2c"), "unknown algorithm in experiment 'basic': 'a2c'"),
+    (lambda c: c["experiments"]["basic"]["envs"].append("Pendulum-v9"), "unknown env in experiment 'basic': 'Pendulum-v9'"),
+    (lambda c: c["experiments"]["basic"]["profiles"].update(medium={}), "unknown profile in experiment 'basic': 'medium'"),
+    (lambda c: c["experiments"]["basic"]["profiles"]["smoke"].update(total_timesteps=0), "total_timesteps must be a positive integer, got 0"),
+    (lambda c: c["experiments"]["basic"]["profiles"]["smoke"].update(eval_freq=-5), "eval_freq must be a positive integer, got -5"),
+    (lambda c: c["experiments"]["basic"]["profiles"]["smoke"].update(seeds=0), "seeds must be"),
+    (lambda c: c["experiments"]["basic"]["profiles"]["smoke"].update(steps=10), "unknown key in profile basic.smoke: 'steps'"),
+    (lambda c: c["experiments"]["basic"]["profiles"]["smoke"].pop("checkpoint_freq"), "missing required key 'checkpoint_freq'"),
+    (lambda c: c["algorithms"]["td3"]["hyperparams"].update(action_noise={"type": "pink"}), "action_noise must be"),
+    (lambda c: c["experiments"]["basic"].update(kind="bandit"), "unknown kind of experiment 'basic': 'bandit'"),
+])
+def test_bad_configs_are_rejected(mutate, match):
+    cfg = _tch()
+    mutate(cfg)
+    with pytest.raises(ConfigError, match=match):
+        config.validate_chapter(cfg)
+
+
+def test_malformed_yaml_names_file_and_line(tmp_path):
+    bad = tmp_path / "config.yaml"
+    bad.write_text("chapter: x\nexperiments: {a: [1, 2\n")
+    with pytest.raises(ConfigError, match=r"malformed config .*config.yaml.* at line"):
+        config.load_chapter("x", path=bad)
+
+
+def test_resolved_config_merges_env_and_profile_overrides():
+    cfg = copy.deepcopy(config.load_chapter("ch3"))
+    jobs = config.resolve_jobs(cfg, "baselines", "quick")
+    sac = next(j for j in jobs if j.algorithm == "sac")
+    assert sac.config["hyperparams"]["learning_starts"] == 5000
+    assert sac.config["hyperparams"]["batch_size"] == 256
