@@ -1,0 +1,609 @@
+"""Pick-and-place over a wall with the Franka Panda in PyBullet (thesis Figure 2.1, Sections 2.1.4.2, 4.3-4.5).
+
+The robot stands on a table.  A small cube (5 cm, ``cube_small.urdf``) starts in
+a region in front of the robot; a red wall separates that region from a tray
+(``tray/traybox.urdf`` at half size).  The cube must be picked up, carried over
+the wall and released in the tray without the arm or gripper touching the
+table, the wall or the tray.
+
+Frames and units: metres, radians, the world frame of PyBullet (z up).  The
+robot base (``panda_link0``) sits at :data:`ROBOT_BASE` with identity
+orientation.  The *tool centre point* (TCP) is PyBullet's ``panda_grasptarget``:
+the flange rotated by -45 degrees about z and shifted 0.105 m along z, i.e.
+between the fingertips.  Poses are ``[x, y, z, roll, pitch, yaw]`` with the
+angles of eq. (4.4) (``R = Rz(yaw) Ry(pitch) Rx(roll)``).
+
+Two environments share the scene:
+
+``PandaPickPlaceWall-v0`` (:class:`PandaPickPlaceWallEnv`), joint control.
+    Action, 8 values in [-1, 1]: seven joint-position target *deltas*, scaled by
+    :data:`JOINT_DELTA` (0.05 rad) and added to the previous targets (clipped to
+    Franka's limits), and a gripper command (> 0 open, <= 0 close).  One control
+    step holds the targets for :data:`CONTROL_SUBSTEPS` = 12 physics steps of
+    1/240 s, i.e. 0.05 s; at most :data:`JOINT_MAX_MOVES` = 400 control steps
+    (20 s) per episode.
+
+``PandaPickPlaceWallIK-v0`` (:class:`PandaPickPlaceWallIKEnv`), RL-IK (Algorithm 4.1).
+    Action, 7 values in [-1, 1]: the TCP target pose and a gripper command.
+    Position: linearly from [-1, 1] to :data:`IK_WORKSPACE_LOW` ..
+    :data:`IK_WORKSPACE_HIGH` (x 0.2..0.8, y -0.45..0.5, z 0.625..1.125, i.e. up
+    to 0.5 m above the table top).  Orientation: roll = pi + a3 * pi/2,
+    pitch = a4 * pi/2, yaw = a5 * pi (a0 = ... = 0 with roll = pi is the gripper
+    pointing straight down).  Gripper: > 0 open, <= 0 close, actuated *after*
+    the arm motion.  One action is one *move*: the Levenberg-Marquardt iterates
+    (eq. 4.7, :func:`envs.panda.kinematics.ik_iterates`) from the current joint
+    configuration are driven through the simulator, each iterate approached at
+    no more than :data:`IK_JOINT_SPEED` rad/s per joint under position control,
+    with collision and time-limit monitoring on every physics step; a violation
+    breaks the move off and ends the episode.  At most 8 moves per episode.
+
+Episode ends (``info["termination"]``):
+    ``"success"`` (terminated): the cube rests inside the tray (its centre within
+    the tray floor, below the rim, slower than 5 cm/s) and no finger touches it.
+    ``"collision"`` (terminated): a link of the arm or gripper (not the base,
+    which stands on the table) touched the table, the wall or the tray.
+    ``"time_limit"`` (terminated, IK env only): one move took more than
+    :data:`IK_MOVE_TIME_LIMIT` s of simulated time.
+    ``"cube_dropped"`` (terminated): the cube fell off the table.
+    ``"move_limit"`` (truncated): the move budget is used up.
+    ``None`` while the episode runs.
+
+Observation (31 float32): joint positions (7), joint velocities (7), gripper
+width (1), TCP pose (6), cube pose (6), tray position (3), moves used (1).
+
+Rewards (``reward=`` keyword):
+
+``"naive"``, Section 2.1.4.2: ``r = col - d(p_a, p_o) + I_goal + t`` with
+``col = -c`` on a collision (``collision_penalty`` c, default 10), ``d`` the
+TCP-to-cube distance after the action, ``I_goal`` 1 on success, and
+``t = -n (1 - I_goal)`` with n the number of moves (actions) used so far
+(in the joint env every control step is an action, so this term grows to -400
+per step there; the formula is the thesis's, which counts RL-IK moves).
+
+``"shaped"``, Section 4.4, see :class:`ShapedReward`: costs (a constant per
+move and the joint path length of the move), a collision penalty that is
+harsher early in the episode than late, a one-off bonus for grasping and lifting
+the cube plus a success bonus, and "ambivalent" progress terms: progress of the
+TCP towards the cube while the cube is not held, progress of the cube towards the
+tray while it is held.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pybullet
+import pybullet_data
+from gymnasium import spaces
+
+from . import kinematics as K
+
+__all__ = [
+    "PandaPickPlaceWallEnv",
+    "PandaPickPlaceWallIKEnv",
+    "ShapedReward",
+    "ROBOT_BASE",
+    "TABLE_TOP",
+    "WALL_CENTER",
+    "WALL_SIZE",
+    "TRAY_CENTER",
+    "CUBE_START_LOW",
+    "CUBE_START_HIGH",
+    "IK_WORKSPACE_LOW",
+    "IK_WORKSPACE_HIGH",
+    "FLANGE_TO_TCP",
+    "ik_action",
+    "tcp_pose_from_action",
+    "scripted_ik_policy",
+]
+
+# ---------------------------------------------------------------- scene geometry
+TABLE_POSITION = np.array([0.5, 0.0, 0.0])
+TABLE_TOP = 0.625  # top surface of table/table.urdf placed at z = 0
+ROBOT_BASE = np.array([0.0, 0.0, TABLE_TOP])
+CUBE_HALF = 0.025
+CUBE_START_LOW = np.array([0.40, -0.30, -math.pi / 4])  # x, y, yaw of the cube's start region
+CUBE_START_HIGH = np.array([0.60, -0.15, math.pi / 4])
+WALL_CENTER = np.array([0.55, 0.05, TABLE_TOP + 0.075])
+WALL_SIZE = np.array([0.70, 0.02, 0.15])  # along x, thickness along y, height
+TRAY_CENTER = np.array([0.50, 0.30, TABLE_TOP])
+TRAY_SCALE = 0.5
+TRAY_INNER_HALF = 0.10  # cube centre within +-0.10 m of the tray centre counts as inside
+TRAY_RIM = 0.07  # tray walls reach ~0.065 m above the table
+
+# ---------------------------------------------------------------- robot and control
+ARM_JOINTS = list(range(7))
+FINGER_JOINTS = [9, 10]
+TCP_LINK = 11  # panda_grasptarget
+ARM_FORCES = [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]  # Franka's torque limits [N m]
+FINGER_FORCE = 20.0
+FINGER_OPEN = 0.04
+HOME = K.Q_NEUTRAL.copy()  # Franka's ready pose: gripper down, 0.49 m above the table
+TIME_STEP = 1.0 / 240.0
+CONTROL_SUBSTEPS = 12  # joint env: one action lasts 12 physics steps = 0.05 s
+JOINT_DELTA = 0.05  # rad per control step at |a| = 1, i.e. at most 1 rad/s
+JOINT_MAX_MOVES = 400
+IK_MAX_MOVES = 8
+IK_JOINT_SPEED = 1.0  # rad/s per joint while following the IK iterates
+IK_MAX_STEP = 0.2  # rad, bound on one LM update: short steps keep the TCP near the straight path
+IK_MAX_ITERATIONS = 150
+IK_MOVE_TIME_LIMIT = 8.0  # s of simulated time for one move
+IK_SETTLE_TIME = 0.5  # s at most to let the arm come to rest at the end of a move
+GRIPPER_TIME = 0.4  # s at most to open or close the fingers
+SETTLED_SPEED = 0.01  # rad/s (m/s for the fingers): below this the joints count as at rest
+IK_WORKSPACE_LOW = np.array([0.20, -0.45, TABLE_TOP])
+IK_WORKSPACE_HIGH = np.array([0.80, 0.50, TABLE_TOP + 0.50])
+
+_c45 = math.cos(-math.pi / 4)
+FLANGE_TO_TCP = np.array(
+    [[_c45, -math.sin(-math.pi / 4), 0, 0], [math.sin(-math.pi / 4), _c45, 0, 0], [0, 0, 1, 0.105], [0, 0, 0, 1.0]]
+)
+_TCP_TO_FLANGE = np.linalg.inv(FLANGE_TO_TCP)
+_WORLD_BASE = np.eye(4)
+_WORLD_BASE[:3, 3] = ROBOT_BASE
+_BASE_WORLD = np.linalg.inv(_WORLD_BASE)
+
+OBS_SIZE = 31
+
+
+# ---------------------------------------------------------------- action mapping (IK env)
+def tcp_pose_from_action(action) -> np.ndarray:
+    """IK-env action (first 6 of 7 entries in [-1, 1]) -> TCP pose vector [x, y, z, roll, pitch, yaw]."""
+    a = np.clip(np.asarray(action, dtype=float)[:6], -1.0, 1.0)
+    xyz = IK_WORKSPACE_LOW + 0.5 * (a[:3] + 1.0) * (IK_WORKSPACE_HIGH - IK_WORKSPACE_LOW)
+    rpy = np.array([math.pi + a[3] * math.pi / 2, a[4] * math.pi / 2, a[5] * math.pi])
+    return np.concatenate([xyz, rpy])
+
+
+def ik_action(xyz, yaw=0.0, gripper_open=True, roll=math.pi, pitch=0.0) -> np.ndarray:
+    """Inverse of :func:`tcp_pose_from_action`: the action that moves the TCP to ``xyz`` with the given angles."""
+    xyz = np.asarray(xyz, dtype=float)
+    a_xyz = 2.0 * (xyz - IK_WORKSPACE_LOW) / (IK_WORKSPACE_HIGH - IK_WORKSPACE_LOW) - 1.0
+    roll = (roll - math.pi + math.pi) % (2 * math.pi) - math.pi  # offset from pi, wrapped
+    yaw = (yaw + math.pi) % (2 * math.pi) - math.pi
+    a = np.concatenate([a_xyz, [roll / (math.pi / 2), pitch / (math.pi / 2), yaw / math.pi, 1.0 if gripper_open else -1.0]])
+    if np.any(np.abs(a) > 1.0 + 1e-9):
+        raise ValueError(f"pose xyz={xyz.tolist()}, roll={roll + math.pi}, pitch={pitch} lies outside the action range")
+    return np.clip(a, -1.0, 1.0).astype(np.float32)
+
+
+# ---------------------------------------------------------------- rewards
+@dataclass(frozen=True)
+class ShapedReward:
+    """Weights of the shaped reward of Section 4.4 (per action).
+
+    r = - move_cost - effort_cost * (joint path length of the action [rad])
+        - collision penalty, falling linearly from ``collision_early`` at the first
+          action to ``collision_late`` at the last allowed one
+        + grasp_bonus (once, when the cube is first held off the table)
+        + success_bonus on success
+        + approach_gain * (decrease of the TCP-cube distance) while the cube is not held
+        + transport_gain * (decrease of the cube-tray distance) while it is held or in flight
+    """
+
+    move_cost: float = 0.1
+    effort_cost: float = 0.02
+    collision_early: float = 5.0
+    collision_late: float = 1.0
+    grasp_bonus: float = 2.0
+    success_bonus: float = 10.0
+    approach_gain: float = 2.0
+    transport_gain: float = 4.0
+
+
+_REWARDS = ("naive", "shaped")
+
+
+# ---------------------------------------------------------------- the scene
+class _PandaPickPlaceScene(gym.Env):
+    """Scene, bookkeeping, rewards and observations shared by both environments."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+    max_moves: int
+
+    def __init__(self, reward: str = "naive", collision_penalty: float = 10.0, shaped: ShapedReward | None = None,
+                 render_mode: str | None = None):
+        if reward not in _REWARDS:
+            raise ValueError(f"unknown reward {reward!r}; accepted: {', '.join(_REWARDS)}")
+        if not isinstance(collision_penalty, (int, float)) or not math.isfinite(collision_penalty) or collision_penalty < 0:
+            raise ValueError(f"collision_penalty must be a finite number >= 0, got {collision_penalty!r}")
+        if shaped is not None and not isinstance(shaped, ShapedReward):
+            raise ValueError(f"shaped must be a ShapedReward, got {type(shaped).__name__}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"unknown render_mode {render_mode!r}; accepted: None, rgb_array")
+        self.reward_type = reward
+        self.collision_penalty = float(collision_penalty)
+        self.shaped = shaped or ShapedReward()
+        self.render_mode = render_mode
+
+        big = np.float32(1e3)
+        low = np.full(OBS_SIZE, -big, dtype=np.float32)
+        high = np.full(OBS_SIZE, big, dtype=np.float32)
+        low[0:7], high[0:7] = -2 * math.pi, 2 * math.pi
+        low[14], high[14] = 0.0, 0.1
+        low[30], high[30] = 0.0, float(self.max_moves)
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+
+        self._cid = pybullet.connect(pybullet.DIRECT)
+        self._build_scene()
+        self._reset_bodies([0.5, -0.2, TABLE_TOP + CUBE_HALF], 0.0)
+        self._moves = 0
+        self._terminal = True
+
+    # -- construction
+    def _build_scene(self) -> None:
+        cid = self._cid
+        pybullet.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
+        pybullet.setGravity(0, 0, -9.81, physicsClientId=cid)
+        pybullet.setTimeStep(TIME_STEP, physicsClientId=cid)
+        # sorted overlapping pairs make the contact solve independent of the previous episodes
+        pybullet.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=cid)
+        data = Path(pybullet_data.getDataPath())
+        self._table = pybullet.loadURDF(str(data / "table/table.urdf"), TABLE_POSITION.tolist(), useFixedBase=True, physicsClientId=cid)
+        self._robot = pybullet.loadURDF(str(data / "franka_panda/panda.urdf"), ROBOT_BASE.tolist(), useFixedBase=True, physicsClientId=cid)
+        self._tray = pybullet.loadURDF(str(data / "tray/traybox.urdf"), TRAY_CENTER.tolist(), globalScaling=TRAY_SCALE,
+                                       useFixedBase=True, physicsClientId=cid)
+        wall_col = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=(WALL_SIZE / 2).tolist(), physicsClientId=cid)
+        wall_vis = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=(WALL_SIZE / 2).tolist(), rgbaColor=[0.8, 0.1, 0.1, 1],
+                                              physicsClientId=cid)
+        self._wall = pybullet.createMultiBody(0, wall_col, wall_vis, WALL_CENTER.tolist(), physicsClientId=cid)
+        self._cube_urdf = str(data / "cube_small.urdf")
+        self._cube = None
+        self._static = (self._table, self._wall, self._tray)
+        for j in FINGER_JOINTS:
+            pybullet.changeDynamics(self._robot, j, lateralFriction=1.0, physicsClientId=cid)
+
+    def _reset_bodies(self, cube_xyz, cube_yaw: float) -> None:
+        cid = self._cid
+        for j, q in zip(ARM_JOINTS, HOME):
+            pybullet.resetJointState(self._robot, j, q, 0.0, physicsClientId=cid)
+        for j in FINGER_JOINTS:
+            pybullet.resetJointState(self._robot, j, FINGER_OPEN, 0.0, physicsClientId=cid)
+        # A fresh cube: moving the old one would keep its contact manifolds, whose warm-start
+        # impulses from the last episode make equal seeds give (slightly) unequal episodes.
+        if self._cube is not None:
+            pybullet.removeBody(self._cube, physicsClientId=cid)
+        self._cube = pybullet.loadURDF(
+            self._cube_urdf, list(cube_xyz), pybullet.getQuaternionFromEuler([0, 0, cube_yaw]), physicsClientId=cid
+        )
+
+    def close(self) -> None:
+        if getattr(self, "_cid", None) is not None:
+            try:
+                pybullet.disconnect(self._cid)
+            except pybullet.error:
+                pass
+            self._cid = None
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # at interpreter exit pybullet may already be gone
+            pass
+
+    # -- state access
+    def _joint_state(self) -> tuple[np.ndarray, np.ndarray, float]:
+        states = pybullet.getJointStates(self._robot, ARM_JOINTS + FINGER_JOINTS, physicsClientId=self._cid)
+        q = np.array([s[0] for s in states[:7]])
+        dq = np.array([s[1] for s in states[:7]])
+        width = states[7][0] + states[8][0]
+        return q, dq, width
+
+    def _tcp_pose(self, q: np.ndarray) -> np.ndarray:
+        return _WORLD_BASE @ K.forward_kinematics(q) @ FLANGE_TO_TCP
+
+    def _cube_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        pos, orn = pybullet.getBasePositionAndOrientation(self._cube, physicsClientId=self._cid)
+        return np.array(pos), np.array(pybullet.getEulerFromQuaternion(orn))
+
+    def _observation(self) -> np.ndarray:
+        q, dq, width = self._joint_state()
+        tcp = K.pose_vector(self._tcp_pose(q))
+        cube_pos, cube_rpy = self._cube_pose()
+        obs = np.concatenate([q, dq, [width], tcp, cube_pos, cube_rpy, TRAY_CENTER, [self._moves]])
+        return np.clip(obs, self.observation_space.low, self.observation_space.high).astype(np.float32)
+
+    def _collided(self) -> str | None:
+        """Name of a static object that an arm or gripper link touches (the base may touch the table)."""
+        for body, name in zip(self._static, ("table", "wall", "tray")):
+            for c in pybullet.getContactPoints(self._robot, body, physicsClientId=self._cid):
+                if c[3] >= 0 and c[8] <= 1e-3:  # link index -1 is panda_link0, the base
+                    return name
+        return None
+
+    def _fingers_touch_cube(self) -> tuple[bool, bool]:
+        left = len(pybullet.getContactPoints(self._robot, self._cube, FINGER_JOINTS[0], -1, physicsClientId=self._cid)) > 0
+        right = len(pybullet.getContactPoints(self._robot, self._cube, FINGER_JOINTS[1], -1, physicsClientId=self._cid)) > 0
+        return left, right
+
+    def _cube_held(self) -> bool:
+        left, right = self._fingers_touch_cube()
+        return left and right and self._cube_pose()[0][2] > TABLE_TOP + CUBE_HALF + 0.01
+
+    def _cube_in_tray(self) -> bool:
+        pos, _ = self._cube_pose()
+        vel, _ = pybullet.getBaseVelocity(self._cube, physicsClientId=self._cid)
+        inside = np.all(np.abs(pos[:2] - TRAY_CENTER[:2]) <= TRAY_INNER_HALF) and pos[2] < TRAY_CENTER[2] + TRAY_RIM
+        left, right = self._fingers_touch_cube()
+        return bool(inside and np.linalg.norm(vel) < 0.05 and not (left or right))
+
+    def _cube_dropped(self) -> bool:
+        return self._cube_pose()[0][2] < TABLE_TOP - 0.1
+
+    # -- physics
+    def _command_arm(self, q_target: np.ndarray) -> None:
+        pybullet.setJointMotorControlArray(
+            self._robot, ARM_JOINTS, pybullet.POSITION_CONTROL, targetPositions=q_target.tolist(), forces=ARM_FORCES,
+            physicsClientId=self._cid,
+        )
+
+    def _command_gripper(self, open_: bool) -> None:
+        target = FINGER_OPEN if open_ else 0.0
+        pybullet.setJointMotorControlArray(
+            self._robot, FINGER_JOINTS, pybullet.POSITION_CONTROL, targetPositions=[target, target],
+            forces=[FINGER_FORCE, FINGER_FORCE], physicsClientId=self._cid,
+        )
+
+    def _physics_step(self) -> bool:
+        """One physics step; True when it ended in a collision (then ``_collision_with`` names the object)."""
+        pybullet.stepSimulation(physicsClientId=self._cid)
+        self._sim_time += TIME_STEP
+        self._collision_with = self._collided()
+        return self._collision_with is not None
+
+    # -- gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        x, y, yaw = self.np_random.uniform(CUBE_START_LOW, CUBE_START_HIGH)
+        self._reset_bodies([x, y, TABLE_TOP + CUBE_HALF], yaw)
+        self._q_target = HOME.copy()
+        self._gripper_open = True
+        self._command_arm(self._q_target)
+        self._command_gripper(True)
+        self._moves = 0
+        self._sim_time = 0.0
+        self._grasp_rewarded = False
+        self._collision_with = None
+        self._terminal = False
+        q, _, _ = self._joint_state()
+        cube_pos, _ = self._cube_pose()
+        self._d_tcp_cube = float(np.linalg.norm(self._tcp_pose(q)[:3, 3] - cube_pos))
+        self._d_cube_tray = float(np.linalg.norm(cube_pos - TRAY_CENTER - [0, 0, CUBE_HALF]))
+        return self._observation(), self._info(None)
+
+    def _info(self, termination, **extra) -> dict:
+        cube_pos, _ = self._cube_pose()
+        info = {
+            "termination": termination,
+            "is_success": termination == "success",
+            "moves": self._moves,
+            "sim_time": self._sim_time,
+            "cube_position": cube_pos,
+        }
+        info.update(extra)
+        return info
+
+    def _finish(self, collided: bool, timed_out: bool, path_length: float, extra: dict):
+        """Shared end of a step: termination, reward, observation, info."""
+        self._moves += 1
+        success = not collided and not timed_out and self._cube_in_tray()
+        dropped = not success and not collided and self._cube_dropped()
+        if collided:
+            termination = "collision"
+        elif timed_out:
+            termination = "time_limit"
+        elif success:
+            termination = "success"
+        elif dropped:
+            termination = "cube_dropped"
+        elif self._moves >= self.max_moves:
+            termination = "move_limit"
+        else:
+            termination = None
+        terminated = termination in ("collision", "time_limit", "success", "cube_dropped")
+        truncated = termination == "move_limit"
+        reward, terms = self._reward(collided or timed_out, success, path_length)
+        self._terminal = terminated or truncated
+        info = self._info(termination, reward_terms=terms, collision_with=self._collision_with if collided else None, **extra)
+        return self._observation(), reward, terminated, truncated, info
+
+    def _reward(self, violation: bool, success: bool, path_length: float) -> tuple[float, dict]:
+        q, _, _ = self._joint_state()
+        tcp = self._tcp_pose(q)[:3, 3]
+        cube_pos, _ = self._cube_pose()
+        d_tcp_cube = float(np.linalg.norm(tcp - cube_pos))
+        d_cube_tray = float(np.linalg.norm(cube_pos - TRAY_CENTER - [0, 0, CUBE_HALF]))
+        held = self._cube_held()
+        if self.reward_type == "naive":
+            # Section 2.1.4.2: r = col - d(p_a, p_o) + I_goal + t,  t = -n (1 - I_goal)
+            goal = 1.0 if success else 0.0
+            terms = {
+                "collision": -self.collision_penalty if violation else 0.0,
+                "distance": -d_tcp_cube,
+                "goal": goal,
+                "moves": -self._moves * (1.0 - goal),
+            }
+        else:
+            w = self.shaped
+            # earlier collisions point at worse plans and cost more (Section 4.4, "critical rewards")
+            frac = (self._moves - 1) / max(self.max_moves - 1, 1)
+            collision = w.collision_early + (w.collision_late - w.collision_early) * frac
+            grasp = 0.0
+            if held and not self._grasp_rewarded:
+                grasp, self._grasp_rewarded = w.grasp_bonus, True
+            carrying = held or (self._grasp_rewarded and not success)
+            terms = {
+                "move_cost": -w.move_cost,
+                "effort": -w.effort_cost * path_length,
+                "collision": -collision if violation else 0.0,
+                "grasp": grasp,
+                "success": w.success_bonus if success else 0.0,
+                "approach": 0.0 if carrying or success else w.approach_gain * (self._d_tcp_cube - d_tcp_cube),
+                "transport": w.transport_gain * (self._d_cube_tray - d_cube_tray) if carrying or success else 0.0,
+            }
+        self._d_tcp_cube, self._d_cube_tray = d_tcp_cube, d_cube_tray
+        return float(sum(terms.values())), terms
+
+    def _check_action(self, action) -> np.ndarray:
+        if self._terminal:
+            raise RuntimeError("step() called on a finished episode; call reset() first")
+        a = np.asarray(action, dtype=float)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite, got {a.tolist()}")
+        return np.clip(a, -1.0, 1.0)  # like most continuous-control envs, out-of-range actions saturate
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        view = pybullet.computeViewMatrixFromYawPitchRoll([0.45, 0.05, TABLE_TOP], 1.6, 50, -35, 0, 2, physicsClientId=self._cid)
+        proj = pybullet.computeProjectionMatrixFOV(60, 4 / 3, 0.05, 5, physicsClientId=self._cid)
+        _, _, rgba, _, _ = pybullet.getCameraImage(320, 240, view, proj, renderer=pybullet.ER_TINY_RENDERER,
+                                                  physicsClientId=self._cid)
+        return np.asarray(rgba, dtype=np.uint8).reshape(240, 320, 4)[:, :, :3]
+
+
+class PandaPickPlaceWallEnv(_PandaPickPlaceScene):
+    """Joint-position control of the pick-and-place task (``PandaPickPlaceWall-v0``); see the module docstring."""
+
+    max_moves = JOINT_MAX_MOVES
+
+    def __init__(self, reward: str = "naive", **kwargs):
+        super().__init__(reward=reward, **kwargs)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(8,), dtype=np.float32)
+
+    def step(self, action):
+        a = self._check_action(action)
+        q_before, _, _ = self._joint_state()
+        self._q_target = np.clip(self._q_target + JOINT_DELTA * a[:7], K.Q_MIN, K.Q_MAX)
+        self._command_arm(self._q_target)
+        self._gripper_open = bool(a[7] > 0)
+        self._command_gripper(self._gripper_open)
+        collided = False
+        for _ in range(CONTROL_SUBSTEPS):
+            if self._physics_step():
+                collided = True
+                break
+        q_after, _, _ = self._joint_state()
+        return self._finish(collided, False, float(np.abs(q_after - q_before).sum()), {})
+
+
+class PandaPickPlaceWallIKEnv(_PandaPickPlaceScene):
+    """RL-IK version (``PandaPickPlaceWallIK-v0``): each action is a TCP target pose and a gripper command.
+
+    ``ik_options`` are passed to :func:`envs.panda.kinematics.ik_iterates`
+    (defaults: LM, tolerance 1e-4 m / 1e-3 rad, at most 150 iterations, steps
+    of at most 0.2 rad).
+    """
+
+    max_moves = IK_MAX_MOVES
+
+    def __init__(self, reward: str = "naive", ik_options: dict | None = None, **kwargs):
+        super().__init__(reward=reward, **kwargs)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
+        self.ik_options = {
+            "method": "lm",
+            "tolerance": 1e-4,
+            "orientation_tolerance": 1e-3,
+            "max_iterations": IK_MAX_ITERATIONS,
+            "max_step": IK_MAX_STEP,
+        }
+        if ik_options:
+            self.ik_options.update(ik_options)
+        # fail on bad options now rather than in the middle of an episode
+        next(K.ik_iterates(K.forward_kinematics(HOME), HOME, **self.ik_options))
+
+    def _drive_to(self, q_goal: np.ndarray, deadline: float) -> tuple[bool, bool]:
+        """Move the joint targets to ``q_goal`` at the joint speed limit; returns (collided, timed_out)."""
+        q_from = self._q_target
+        span = float(np.abs(q_goal - q_from).max())
+        ticks = max(1, math.ceil(span / (IK_JOINT_SPEED * TIME_STEP)))
+        for k in range(1, ticks + 1):
+            self._command_arm(q_from + (k / ticks) * (q_goal - q_from))
+            if self._physics_step():
+                return True, False
+            if self._sim_time > deadline:
+                return False, True
+        self._q_target = q_goal
+        return False, False
+
+    def _hold(self, seconds: float, deadline: float | None, joints: list[int], min_seconds: float = 0.1) -> tuple[bool, bool]:
+        """Keep the commands for up to ``seconds``, or until ``joints`` have come to rest."""
+        for k in range(max(1, round(seconds / TIME_STEP))):
+            if self._physics_step():
+                return True, False
+            if deadline is not None and self._sim_time > deadline:
+                return False, True
+            if (k + 1) * TIME_STEP >= min_seconds and k % 6 == 5:
+                speeds = [s[1] for s in pybullet.getJointStates(self._robot, joints, physicsClientId=self._cid)]
+                if max(abs(v) for v in speeds) < SETTLED_SPEED:
+                    break
+        return False, False
+
+    def step(self, action):
+        a = self._check_action(action)
+        target_tcp = K.pose_matrix(tcp_pose_from_action(a))
+        target_flange = _BASE_WORLD @ target_tcp @ _TCP_TO_FLANGE
+        q_start, _, _ = self._joint_state()
+        deadline = self._sim_time + IK_MOVE_TIME_LIMIT
+        collided = timed_out = False
+        last = None
+        # Algorithm 4.1, lines 8-14: LM iterates driven through the simulator, broken off on a violation
+        for it in K.ik_iterates(target_flange, self._q_target, **self.ik_options):
+            last = it
+            collided, timed_out = self._drive_to(it.q, deadline)
+            if collided or timed_out:
+                break
+        if not (collided or timed_out):
+            collided, timed_out = self._hold(IK_SETTLE_TIME, deadline, ARM_JOINTS)
+        want_open = bool(a[6] > 0)
+        if not (collided or timed_out) and want_open != self._gripper_open:
+            self._gripper_open = want_open
+            self._command_gripper(want_open)
+            # the gripper's own time is not part of the move's time limit
+            collided, _ = self._hold(GRIPPER_TIME, None, FINGER_JOINTS, min_seconds=0.15)
+        q_end, _, _ = self._joint_state()
+        extra = {
+            "ik_converged": bool(last is not None and last.converged),
+            "ik_iterations": 0 if last is None else last.iteration,
+            "ik_position_error": float("nan") if last is None else last.position_error,
+            "target_tcp": K.pose_vector(target_tcp),
+        }
+        return self._finish(collided, timed_out, float(np.abs(q_end - q_start).sum()), extra)
+
+
+# ---------------------------------------------------------------- scripted policy
+def scripted_ik_policy(obs) -> np.ndarray:
+    """Eight hand-written moves through the RL-IK interface that solve the task.
+
+    Chooses the move from the "moves used" entry of the observation: above the
+    cube, down to it (then close), lift above the wall, over the wall, above the
+    tray, down into the tray (then open), up, and a last hold.
+    """
+    obs = np.asarray(obs, dtype=float)
+    move = int(round(obs[30]))
+    cube = obs[21:24]
+    cube_yaw = obs[26]
+    tray = obs[27:30]
+    # the cube looks the same every quarter turn: grasp it on the faces closest to the current yaw
+    yaw = (cube_yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4
+    safe_z = TABLE_TOP + WALL_SIZE[2] + 0.17  # cube bottom clears the wall top by ~10 cm
+    grasp_z = TABLE_TOP + CUBE_HALF + 0.007  # fingertips ~2 cm above the table
+    release_z = tray[2] + 0.055
+    waypoints = [
+        (np.array([cube[0], cube[1], TABLE_TOP + 0.15]), yaw, True),
+        (np.array([cube[0], cube[1], grasp_z]), yaw, False),
+        (np.array([cube[0], cube[1], safe_z]), yaw, False),
+        (np.array([0.5 * (cube[0] + tray[0]), WALL_CENTER[1], safe_z]), 0.5 * yaw, False),
+        (np.array([tray[0], tray[1], safe_z]), 0.0, False),
+        (np.array([tray[0], tray[1], release_z]), 0.0, True),
+        (np.array([tray[0], tray[1], safe_z]), 0.0, True),
+        (np.array([tray[0], tray[1], safe_z]), 0.0, True),
+    ]
+    xyz, yaw_cmd, open_ = waypoints[min(move, len(waypoints) - 1)]
+    return ik_action(xyz, yaw=yaw_cmd, gripper_open=open_)

@@ -1,0 +1,198 @@
+"""The Panda pick-and-place task over a wall (Figure 2.1): both gymnasium environments."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+pytest.importorskip("pybullet")
+
+import envs.panda  # noqa: E402,F401  (registers the environments)
+from envs.panda import pick_place as P  # noqa: E402
+
+JOINT_ID, IK_ID = "PandaPickPlaceWall-v0", "PandaPickPlaceWallIK-v0"
+
+
+@pytest.fixture(scope="module")
+def ik_env():
+    env = P.PandaPickPlaceWallIKEnv()
+    yield env
+    env.close()
+
+
+@pytest.fixture(scope="module")
+def joint_env():
+    env = P.PandaPickPlaceWallEnv()
+    yield env
+    env.close()
+
+
+def _scripted_episode(env, seed):
+    obs, _ = env.reset(seed=seed)
+    observations, rewards, infos = [obs], [], []
+    while True:
+        obs, r, terminated, truncated, info = env.step(P.scripted_ik_policy(obs))
+        observations.append(obs)
+        rewards.append(r)
+        infos.append(info)
+        if terminated or truncated:
+            return np.array(observations), np.array(rewards), infos, terminated, truncated
+
+
+def test_registered_with_gymnasium():
+    for env_id, n_act in ((JOINT_ID, 8), (IK_ID, 7)):
+        env = gym.make(env_id, reward="shaped")
+        assert env.action_space.shape == (n_act,)
+        assert env.observation_space.shape == (P.OBS_SIZE,)
+        assert env.unwrapped.reward_type == "shaped"
+        env.close()
+
+
+@pytest.mark.parametrize("env_id", [JOINT_ID, IK_ID])
+def test_check_env_passes(env_id):
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make(env_id)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker's warnings count as failures too
+        check_env(env.unwrapped)
+    env.close()
+
+
+def test_equal_seeds_give_equal_episodes(ik_env):
+    a = _scripted_episode(ik_env, 11)
+    ik_env.reset(seed=3)
+    ik_env.step(P.ik_action([0.55, 0.05, P.TABLE_TOP + 0.1]))  # an episode in between, ending in a collision
+    b = _scripted_episode(ik_env, 11)
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    c = _scripted_episode(ik_env, 12)
+    assert not np.array_equal(a[0][0], c[0][0])  # another seed, another cube start
+
+
+def test_equal_seeds_give_equal_joint_episodes(joint_env):
+    def run(seed):
+        obs, _ = joint_env.reset(seed=seed)
+        joint_env.action_space.seed(seed)
+        out = [obs]
+        for _ in range(30):
+            obs, r, terminated, truncated, _ = joint_env.step(joint_env.action_space.sample())
+            out.append(np.append(obs, r))
+            if terminated or truncated:
+                break
+        return out
+
+    for x, y in zip(run(4), run(4), strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_cube_starts_in_its_region(joint_env):
+    for seed in range(10):
+        obs, _ = joint_env.reset(seed=seed)
+        cube = obs[21:24]
+        assert P.CUBE_START_LOW[0] <= cube[0] <= P.CUBE_START_HIGH[0]
+        assert P.CUBE_START_LOW[1] <= cube[1] <= P.CUBE_START_HIGH[1]
+        assert cube[2] == pytest.approx(P.TABLE_TOP + P.CUBE_HALF, abs=1e-3)
+        np.testing.assert_allclose(obs[27:30], P.TRAY_CENTER, atol=1e-6)
+        assert obs[30] == 0
+
+
+def test_ik_move_into_the_wall_ends_in_collision(ik_env):
+    ik_env.reset(seed=0)
+    _, r, terminated, truncated, info = ik_env.step(P.ik_action([0.55, P.WALL_CENTER[1], P.TABLE_TOP + 0.1]))
+    assert terminated and not truncated
+    assert info["termination"] == "collision" and info["collision_with"] == "wall"
+    assert info["reward_terms"]["collision"] == -10.0
+    assert info["moves"] == 1
+    with pytest.raises(RuntimeError, match="reset"):
+        ik_env.step(np.zeros(7, dtype=np.float32))
+
+
+def test_joint_control_into_the_wall_ends_in_collision(joint_env):
+    joint_env.reset(seed=0)
+    action = np.zeros(8, dtype=np.float32)
+    action[1] = 1.0  # the shoulder pitches forward: the hand comes down onto the wall top
+    action[7] = 1.0
+    for _ in range(P.JOINT_MAX_MOVES):
+        _, _, terminated, truncated, info = joint_env.step(action)
+        if terminated or truncated:
+            break
+    assert terminated and info["termination"] == "collision" and info["collision_with"] == "wall"
+
+
+def test_scripted_policy_succeeds(ik_env):
+    # the 100-episode check: python -m envs.panda.check_scripted --episodes 100
+    for seed in range(5):
+        _, rewards, infos, terminated, truncated = _scripted_episode(ik_env, 100 + seed)
+        assert terminated and infos[-1]["termination"] == "success", infos[-1]["termination"]
+        assert infos[-1]["is_success"] and len(infos) <= P.IK_MAX_MOVES
+        assert all(i["ik_converged"] for i in infos)
+        # naive reward of Section 2.1.4.2: the goal indicator cancels the move cost on success
+        assert infos[-1]["reward_terms"]["goal"] == 1.0 and infos[-1]["reward_terms"]["moves"] == 0.0
+        assert infos[0]["reward_terms"]["moves"] == -1.0
+
+
+def test_move_limit_truncates_after_eight_moves(ik_env):
+    obs, _ = ik_env.reset(seed=1)
+    home = obs[15:18].astype(float)
+    for k in range(P.IK_MAX_MOVES):
+        obs, _, terminated, truncated, info = ik_env.step(P.ik_action(home))
+        assert not terminated
+        assert obs[30] == k + 1
+    assert truncated and info["termination"] == "move_limit"
+
+
+def test_shaped_reward_terms():
+    env = P.PandaPickPlaceWallIKEnv(reward="shaped")
+    try:
+        _, rewards, infos, _, _ = _scripted_episode(env, 7)
+        terms = [i["reward_terms"] for i in infos]
+        assert sum(t["grasp"] > 0 for t in terms) == 1  # the grasp bonus is paid once
+        assert terms[-1]["success"] == env.shaped.success_bonus
+        assert terms[0]["approach"] > 0  # the first move brings the gripper to the cube
+        assert all(t["effort"] < 0 and t["move_cost"] < 0 for t in terms)
+        np.testing.assert_allclose(rewards, [sum(t.values()) for t in terms])
+        # collisions cost more early than late
+        env.reset(seed=0)
+        *_, info = env.step(P.ik_action([0.55, P.WALL_CENTER[1], P.TABLE_TOP + 0.1]))
+        assert info["reward_terms"]["collision"] == -env.shaped.collision_early
+    finally:
+        env.close()
+
+
+def test_action_mapping_round_trip():
+    a = P.ik_action([0.5, -0.2, 0.8], yaw=0.3, gripper_open=False)
+    pose = P.tcp_pose_from_action(a)
+    np.testing.assert_allclose(pose[:3], [0.5, -0.2, 0.8], atol=1e-6)
+    np.testing.assert_allclose(pose[3:], [math.pi, 0.0, 0.3], atol=1e-6)
+    assert a[6] < 0
+    np.testing.assert_allclose(P.tcp_pose_from_action(-np.ones(7))[:3], P.IK_WORKSPACE_LOW)
+    np.testing.assert_allclose(P.tcp_pose_from_action(np.ones(7))[:3], P.IK_WORKSPACE_HIGH)
+    with pytest.raises(ValueError, match="outside the action range"):
+        P.ik_action([2.0, 0.0, 0.8])
+
+
+def test_bad_inputs_raise(ik_env):
+    with pytest.raises(ValueError, match="accepted: naive, shaped"):
+        P.PandaPickPlaceWallIKEnv(reward="sparse")
+    with pytest.raises(ValueError, match="collision_penalty"):
+        P.PandaPickPlaceWallEnv(collision_penalty=-1)
+    with pytest.raises(ValueError, match="unknown IK method"):
+        P.PandaPickPlaceWallIKEnv(ik_options={"method": "newton"})
+    ik_env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(7,\)"):
+        ik_env.step(np.zeros(8))
+    with pytest.raises(ValueError, match="finite"):
+        ik_env.step(np.full(7, np.nan))
+
+
+def test_render_rgb_array():
+    env = P.PandaPickPlaceWallIKEnv(render_mode="rgb_array")
+    try:
+        env.reset(seed=0)
+        img = env.render()
+        assert img.shape == (240, 320, 3) and img.dtype == np.uint8 and img.std() > 0
+    finally:
+        env.close()
