@@ -1,0 +1,187 @@
+"""VGG-style CNN base learners of DDA (thesis section 6.4, Tables 6.9 and 6.10).
+
+A base learner h maps an image to a score in [-1, 1] (6.3). It is a stack of 2-D convolutions
+(``conv_layers`` channels each, ``filter_size`` kernels, "same" padding), each followed by the
+hidden activation and ``pool_size`` max-pooling, then fully connected layers ``fc_layers`` whose
+last entry is the single output unit. The last-layer activation decides how the output reaches
+[-1, 1]:
+
+* tanh: already in [-1, 1];
+* sigmoid: s in [0, 1] rescaled to 2 s - 1 (section 6.4);
+* relu: clipped to [0, 1], then rescaled like sigmoid.
+
+Two training losses:
+
+* "bce": binary cross-entropy (6.17) on p = (h + 1) / 2 with labels (y + 1) / 2 and the clipping
+  Q; minimising it maximises the log-likelihood objective of (6.11);
+* "linear": the pricing objective (6.10)/(6.18), maximise sum_j u_j y_j h(x_j) with the master's
+  dual weights u (uniform weights without them).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+import torch
+from torch import nn
+
+ACTIVATIONS = {"tanh": nn.Tanh, "sigmoid": nn.Sigmoid, "relu": nn.ReLU}
+LOSSES = ("bce", "linear")
+BCE_EPS = 1e-7  # epsilon of (6.17)
+
+
+@dataclass(frozen=True)
+class LearnerConfig:
+    """Hyper-parameters of one CNN base learner (names follow Tables 6.9/6.10)."""
+
+    conv_layers: tuple[int, ...] = (32, 32, 16)
+    filter_size: tuple[int, int] = (2, 2)
+    pool_size: tuple[int, int] = (2, 2)
+    fc_layers: tuple[int, ...] = (8, 1)
+    activation: str = "tanh"
+    last_activation: str = "tanh"
+    loss: str = "bce"
+    learning_rate: float = 1e-3
+    batch_size: int = 50
+    epochs: int = 5  # "Episodes" in the tables
+
+    def __post_init__(self):
+        if self.activation not in ACTIVATIONS or self.last_activation not in ACTIVATIONS:
+            raise ValueError(f"activation and last_activation must be one of {sorted(ACTIVATIONS)}; "
+                             f"got {self.activation!r}, {self.last_activation!r}")
+        if self.loss not in LOSSES:
+            raise ValueError(f"loss must be one of {LOSSES}; got {self.loss!r}")
+        if not self.fc_layers or self.fc_layers[-1] != 1:
+            raise ValueError(f"fc_layers must end with the single output unit 1; got {self.fc_layers}")
+        if self.batch_size < 1 or self.epochs < 1 or not self.learning_rate > 0:
+            raise ValueError(f"batch_size, epochs must be >= 1 and learning_rate > 0; got "
+                             f"{self.batch_size}, {self.epochs}, {self.learning_rate}")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+# Table 6.9 (NL/LL comparison); the LL variant uses loss="linear" in the refinement phase.
+TABLE_6_9_GENERATION = LearnerConfig(epochs=5)
+TABLE_6_9_REFINEMENT = LearnerConfig(epochs=8)
+# Table 6.10: strong and weak base learners (same for generation and refinement).
+TABLE_6_10_STRONG = LearnerConfig(conv_layers=(64, 32, 32), fc_layers=(15, 1), last_activation="sigmoid",
+                                  batch_size=25, epochs=7)
+TABLE_6_10_WEAK = replace(TABLE_6_10_STRONG, last_activation="relu")
+
+
+class VGGNet(nn.Module):
+    """The CNN of a base learner; ``forward`` returns scores in [-1, 1], shape (N,)."""
+
+    def __init__(self, in_shape: tuple[int, int, int], config: LearnerConfig):
+        super().__init__()
+        c, h, w = in_shape
+        act = ACTIVATIONS[config.activation]
+        feats: list[nn.Module] = []
+        ph, pw = config.pool_size
+        for channels in config.conv_layers:
+            # explicit "same" padding: torch's padding="same" copies the input for even kernels
+            kh, kw = config.filter_size
+            pad = ((kw - 1) // 2, kw - 1 - (kw - 1) // 2, (kh - 1) // 2, kh - 1 - (kh - 1) // 2)
+            feats += [nn.ZeroPad2d(pad), nn.Conv2d(c, channels, config.filter_size), act()]
+            # small inputs (8x8 digits) run out of pixels before the layers run out
+            if h >= ph and w >= pw:
+                feats.append(nn.MaxPool2d(config.pool_size))
+                h, w = h // ph, w // pw
+            c = channels
+        self.features = nn.Sequential(*feats)
+        dims = [c * h * w, *config.fc_layers]
+        head: list[nn.Module] = [nn.Flatten()]
+        for i, (a, b) in enumerate(zip(dims[:-1], dims[1:])):
+            head.append(nn.Linear(a, b))
+            head.append(act() if i < len(dims) - 2 else ACTIVATIONS[config.last_activation]())
+        self.head = nn.Sequential(*head)
+        self.last_activation = config.last_activation
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        z = self.head(self.features(x)).squeeze(1)
+        if self.last_activation == "tanh":
+            return z
+        if self.last_activation == "relu":
+            z = z.clamp(0.0, 1.0)
+        return 2.0 * z - 1.0  # [0, 1] -> [-1, 1]
+
+
+def bce_loss(h: torch.Tensor, y_pm: torch.Tensor, weight: torch.Tensor | None = None) -> torch.Tensor:
+    """Binary cross-entropy (6.17), averaged: labels in {-1, 1}, scores h in [-1, 1]."""
+    t = (y_pm + 1.0) / 2.0  # (6.17) uses labels in {0, 1}
+    q = ((h + 1.0) / 2.0).clamp(BCE_EPS, 1.0 - BCE_EPS)  # Q
+    ll = t * torch.log(q + BCE_EPS) + (1.0 - t) * torch.log(1.0 - q + BCE_EPS)
+    if weight is None:
+        return -ll.mean()
+    return -(weight * ll).sum() / weight.sum()
+
+
+def linear_loss(h: torch.Tensor, y_pm: torch.Tensor, weight: torch.Tensor | None = None) -> torch.Tensor:
+    """Negative pricing objective (6.10)/(6.18): -sum_j u_j y_j h(x_j) / sum_j u_j."""
+    if weight is None:
+        return -(y_pm * h).mean()
+    return -(weight * y_pm * h).sum() / weight.sum()
+
+
+class BaseLearner:
+    """A trained CNN with ``predict(x) -> scores in [-1, 1]``."""
+
+    def __init__(self, net: VGGNet, config: LearnerConfig, history: list[float], n_fit: int):
+        self.net = net
+        self.config = config
+        self.history = history  # mean training loss per epoch
+        self.n_fit = n_fit  # images it was fitted on
+
+    @torch.no_grad()
+    def predict(self, x: np.ndarray, batch_size: int = 2048) -> np.ndarray:
+        self.net.eval()
+        out = [self.net(torch.as_tensor(x[i:i + batch_size], dtype=torch.float32))
+               for i in range(0, len(x), batch_size)]
+        # float32 rounding can leave 2s-1 a hair outside [-1, 1]; the master requires the range
+        return np.clip(torch.cat(out).double().numpy(), -1.0, 1.0)
+
+
+def fit_base_learner(
+    x: np.ndarray,
+    y: np.ndarray,
+    config: LearnerConfig,
+    sample_weight: np.ndarray | None = None,
+    seed: int = 0,
+) -> BaseLearner:
+    """Train a base learner on images x (N, C, H, W) with labels y in {-1, 1}.
+
+    Args:
+        sample_weight: per-image weights (the duals u for the linear loss); None = uniform.
+        seed: initialises the weights and the mini-batch order.
+    """
+    x = np.asarray(x, dtype=np.float32)
+    y = np.asarray(y)
+    if x.ndim != 4 or len(x) != len(y) or len(x) == 0:
+        raise ValueError(f"x must be (N, C, H, W) with N = len(y) > 0; got {x.shape} and {y.shape}")
+    if not np.all(np.isin(y, (-1, 1))):
+        raise ValueError(f"labels must be -1 or +1; got {np.unique(y)[:5].tolist()}")
+    gen = torch.Generator().manual_seed(int(seed))
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(int(seed))
+        net = VGGNet(tuple(x.shape[1:]), config)
+    xt = torch.from_numpy(x)
+    yt = torch.as_tensor(y, dtype=torch.float32)
+    wt = None if sample_weight is None else torch.as_tensor(np.asarray(sample_weight), dtype=torch.float32)
+    loss_fn = bce_loss if config.loss == "bce" else linear_loss
+    opt = torch.optim.Adam(net.parameters(), lr=config.learning_rate)
+    history = []
+    net.train()
+    for _ in range(config.epochs):
+        order = torch.randperm(len(xt), generator=gen)
+        total = 0.0
+        for i in range(0, len(order), config.batch_size):
+            b = order[i:i + config.batch_size]
+            loss = loss_fn(net(xt[b]), yt[b], None if wt is None else wt[b])
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            total += float(loss.detach()) * len(b)
+        history.append(total / len(order))
+    return BaseLearner(net, config, history, len(x))

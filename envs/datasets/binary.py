@@ -1,0 +1,130 @@
+"""Binary problems of thesis section 6.4 and the data-set dispatcher.
+
+CIFAR-10 classes 3 (cat) vs 8 (ship) is the "easy" problem, 3 vs 2 (bird) the "hard" one; each
+uses the 10,000 training images of the two classes and their 2,000 test images as validation set.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from envs.datasets.cifar10 import load_cifar10
+from envs.datasets.common import ImageDataset
+from envs.datasets.digits import load_digits_dataset
+from envs.datasets.idx import load_fashion_mnist, load_mnist
+
+CIFAR10_PAIRS = {"easy": (3, 8), "hard": (3, 2)}
+CIFAR10_PAIR_SIZES = (10_000, 2_000)  # training, validation images per problem
+
+DATASETS = ("cifar10", "mnist", "fashion-mnist", "digits")
+
+
+def load_dataset(name: str, data_dir: os.PathLike | str | None = None, *, classes=None,
+                 cache_dir: os.PathLike | str | bool | None = None) -> ImageDataset:
+    """Load a data set by name: "cifar10", "mnist", "fashion-mnist" or "digits"."""
+    key = name.lower().replace("_", "-")
+    if key in ("cifar10", "cifar-10"):
+        return load_cifar10(data_dir, classes, cache_dir=cache_dir)
+    if key == "mnist":
+        return load_mnist(data_dir)
+    if key == "fashion-mnist":
+        return load_fashion_mnist(data_dir)
+    if key == "digits":
+        return load_digits_dataset()
+    raise ValueError(f"unknown data set {name!r}; accepted: {list(DATASETS)}")
+
+
+@dataclass(frozen=True)
+class BinaryPair:
+    """A two-class problem with labels +1 (``class_pos``) and -1 (``class_neg``)."""
+
+    x_train: np.ndarray
+    y_train: np.ndarray
+    x_val: np.ndarray
+    y_val: np.ndarray
+    class_pos: int
+    class_neg: int
+    class_names: tuple[str, str]
+    source: str
+    train_index: np.ndarray  # rows of the data set's training split, in returned order
+    val_index: np.ndarray  # rows of its test split
+
+    @property
+    def n_train(self) -> int:
+        return len(self.y_train)
+
+    @property
+    def n_val(self) -> int:
+        return len(self.y_val)
+
+
+def _stratified_pick(labels01: np.ndarray, n: int | None, rng: np.random.Generator, what: str) -> np.ndarray:
+    """Indices of n rows keeping the class ratio (all rows if n is None), in random order."""
+    idx = np.arange(len(labels01))
+    if n is None or n == len(idx):
+        return rng.permutation(idx)
+    if not 0 < n <= len(idx):
+        raise ValueError(f"{what} must lie in 1..{len(idx)} (images of the two classes); got {n}")
+    pos = idx[labels01 == 1]
+    n_pos = int(round(n * len(pos) / len(idx)))
+    n_pos = min(max(n_pos, n - (len(idx) - len(pos))), len(pos))
+    chosen = np.concatenate([rng.choice(pos, n_pos, replace=False),
+                             rng.choice(idx[labels01 == 0], n - n_pos, replace=False)])
+    return rng.permutation(chosen)
+
+
+def binary_pair(
+    dataset: ImageDataset | str,
+    class_pos: int | str,
+    class_neg: int | str,
+    n_train: int | None = None,
+    n_val: int | None = None,
+    seed: int = 0,
+    *,
+    data_dir: os.PathLike | str | None = None,
+    cache_dir: os.PathLike | str | bool | None = None,
+) -> BinaryPair:
+    """Binary problem ``class_pos`` (+1) vs ``class_neg`` (-1).
+
+    Training images come from the data set's training split, validation images from its test
+    split. ``n_train`` / ``n_val`` default to every image of the two classes; smaller values
+    draw a class-stratified subset. The order is shuffled; everything depends only on ``seed``.
+
+    Args:
+        dataset: a loaded ImageDataset or a name for :func:`load_dataset` (then only the two
+            classes are decoded).
+        class_pos, class_neg: class indices or names.
+    """
+    if isinstance(dataset, str):
+        classes = (class_pos, class_neg) if dataset.lower().replace("_", "-") in ("cifar10", "cifar-10") else None
+        dataset = load_dataset(dataset, data_dir, classes=classes, cache_dir=cache_dir)
+    pos, neg = dataset.class_index(class_pos), dataset.class_index(class_neg)
+    if pos == neg:
+        raise ValueError(f"class_pos and class_neg must differ; both are {pos} ({dataset.classes[pos]})")
+    rng = np.random.default_rng(seed)
+
+    def split(x, y, n, what):
+        rows = np.flatnonzero((y == pos) | (y == neg))
+        if rows.size == 0:
+            raise ValueError(f"{dataset.name} has no {what} images of classes {pos} and {neg}")
+        pick = rows[_stratified_pick((y[rows] == pos).astype(np.int8), n, rng, what)]
+        return x[pick], np.where(y[pick] == pos, 1, -1).astype(np.int64), pick
+
+    x_tr, y_tr, i_tr = split(dataset.x_train, dataset.y_train, n_train, "n_train")
+    x_va, y_va, i_va = split(dataset.x_test, dataset.y_test, n_val, "n_val")
+    return BinaryPair(x_tr, y_tr, x_va, y_va, pos, neg,
+                      (dataset.classes[pos], dataset.classes[neg]), dataset.source, i_tr, i_va)
+
+
+def cifar10_pair(difficulty: str = "easy", n_train: int | None = CIFAR10_PAIR_SIZES[0],
+                 n_val: int | None = CIFAR10_PAIR_SIZES[1], seed: int = 0, *,
+                 data_dir: os.PathLike | str | None = None,
+                 cache_dir: os.PathLike | str | bool | None = None) -> BinaryPair:
+    """The chapter's CIFAR-10 problems: "easy" = 3 vs 8, "hard" = 3 vs 2."""
+    if difficulty not in CIFAR10_PAIRS:
+        raise ValueError(f"difficulty must be one of {sorted(CIFAR10_PAIRS)}; got {difficulty!r}")
+    pos, neg = CIFAR10_PAIRS[difficulty]
+    return binary_pair("cifar10", pos, neg, n_train, n_val, seed, data_dir=data_dir, cache_dir=cache_dir)

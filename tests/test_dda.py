@@ -1,0 +1,196 @@
+"""Tests of the DDA building blocks (base learners, diversity, bootstrapping) and the loop."""
+
+import numpy as np
+import pytest
+import torch
+
+from agents.ensembles.dda import (
+    DDAConfig,
+    average_diversity,
+    bootstrap_data,
+    dda,
+    diversity,
+    misclassified,
+)
+from agents.ensembles.learners import (
+    TABLE_6_9_GENERATION,
+    TABLE_6_9_REFINEMENT,
+    TABLE_6_10_STRONG,
+    TABLE_6_10_WEAK,
+    LearnerConfig,
+    VGGNet,
+    bce_loss,
+    fit_base_learner,
+    linear_loss,
+)
+from envs.datasets import binary_pair, load_digits_dataset
+
+torch.set_num_threads(1)
+
+
+# --------------------------------------------------------------------------------- diversity
+
+
+def test_diversity_hand_computed():
+    # two learners, alpha = (0.75, 0.25)
+    H = np.array([[0.8, -0.4], [0.2, -1.0], [-0.6, 1.0]])
+    y = np.array([1, -1, 1])
+    alpha = np.array([0.75, 0.25])
+    # x1: f^=0.5 -> f=+1, sum alpha y h = 0.5   -> 0.5 - 0.25 = 0.25
+    # x2: f^=-0.1 -> f=-1 (right), sum = 0.1   -> 0.5 - 0.05 = 0.45
+    # x3: f^=-0.2 -> f=-1 (wrong), sum = -0.2  -> -0.5 + 0.1 = -0.4
+    np.testing.assert_allclose(diversity(H, y, alpha), [0.25, 0.45, -0.4])
+    assert average_diversity(H, y, alpha) == pytest.approx(0.1)
+    # with classifier outputs sign(h_i) as in the original definition
+    # x1: sum alpha y sign(h) = 0.75 - 0.25 = 0.5 -> 0.25; x2: -(0.75 - 0.25) = -0.5 -> 0.75;
+    # x3: -0.75 + 0.25 = -0.5 -> -0.5 + 0.25 = -0.25
+    np.testing.assert_allclose(diversity(H, y, alpha, classifier_outputs=True), [0.25, 0.75, -0.25])
+
+
+def test_diversity_negative_exactly_where_ensemble_errs():
+    rng = np.random.default_rng(0)
+    H = np.sign(rng.normal(size=(200, 5)))  # classifier outputs: the original setting
+    y = rng.choice([-1, 1], 200)
+    alpha = rng.dirichlet(np.ones(5))
+    div = diversity(H, y, alpha, classifier_outputs=True)
+    wrong = misclassified(H @ alpha, y)
+    assert np.all(div[wrong] <= 0) and np.all(div[~wrong] >= 0)
+    # G = (1 - E[sign(gamma)]) / 2 with gamma = sign(div) - 2 div
+    gamma = np.sign(div) - 2 * div
+    assert np.mean(wrong) == pytest.approx(0.5 * (1 - np.mean(np.sign(gamma))))
+
+
+# ------------------------------------------------------------------------------ bootstrapping
+
+
+@pytest.mark.parametrize("sample_from", ["complement", "all"])
+def test_error_based_bootstrap_contains_every_misclassified_point(sample_from):
+    rng = np.random.default_rng(1)
+    y = rng.choice([-1, 1], 500)
+    scores = y * rng.uniform(-0.3, 1.0, 500)  # about a quarter misclassified
+    scores[:3] = 0.0  # undecided points count as errors
+    wrong = np.flatnonzero(misclassified(scores, y))
+    assert 50 < wrong.size < 250
+    S = bootstrap_data(scores, y, rng, sample_from=sample_from)
+    assert S.size == y.size
+    assert np.isin(wrong, S).all()
+    if sample_from == "complement":
+        # exactly one copy of each misclassified point, the rest from T \ M
+        assert np.isin(S, wrong).sum() == wrong.size
+    with pytest.raises(ValueError, match="sample_from"):
+        bootstrap_data(scores, y, rng, sample_from="some")
+
+
+def test_bootstrap_all_wrong_returns_all():
+    y = np.array([1, 1, -1, -1])
+    S = bootstrap_data(-y.astype(float), y, np.random.default_rng(0))
+    assert sorted(S.tolist()) == [0, 1, 2, 3]
+
+
+# ------------------------------------------------------------------------------ base learners
+
+
+@pytest.mark.parametrize("last", ["tanh", "sigmoid", "relu"])
+def test_learner_output_in_range_for_cifar_shape(last):
+    cfg = LearnerConfig(last_activation=last)
+    net = VGGNet((3, 32, 32), cfg)
+    with torch.no_grad():
+        out = net(torch.randn(7, 3, 32, 32) * 5)
+    assert out.shape == (7,)
+    assert float(out.min()) >= -1.0 and float(out.max()) <= 1.0
+    # three 2x2 poolings on 32x32 leave 4x4 maps of 16 channels before FC (8, 1)
+    assert net.head[1].in_features == 16 * 4 * 4 and net.head[1].out_features == 8
+
+
+def test_table_presets():
+    assert TABLE_6_9_GENERATION.conv_layers == (32, 32, 16) and TABLE_6_9_GENERATION.epochs == 5
+    assert TABLE_6_9_REFINEMENT.epochs == 8 and TABLE_6_9_REFINEMENT.batch_size == 50
+    assert TABLE_6_10_STRONG.last_activation == "sigmoid" and TABLE_6_10_STRONG.fc_layers == (15, 1)
+    assert TABLE_6_10_WEAK.last_activation == "relu" and TABLE_6_10_WEAK.conv_layers == (64, 32, 32)
+    with pytest.raises(ValueError, match="fc_layers must end"):
+        LearnerConfig(fc_layers=(8, 2))
+    with pytest.raises(ValueError, match="loss must be one of"):
+        LearnerConfig(loss="hinge")
+
+
+def test_losses_match_formulas():
+    h = torch.tensor([0.6, -0.2, 1.0])
+    y = torch.tensor([1.0, -1.0, -1.0])
+    eps = 1e-7
+    p = np.clip((h.numpy() + 1) / 2, eps, 1 - eps)
+    t = (y.numpy() + 1) / 2
+    expected = -np.mean(t * np.log(p + eps) + (1 - t) * np.log(1 - p + eps))  # (6.17)
+    assert float(bce_loss(h, y)) == pytest.approx(expected, rel=1e-5)
+    u = torch.tensor([0.5, 0.25, 0.25])
+    assert float(linear_loss(h, y, u)) == pytest.approx(-(0.5 * 0.6 + 0.25 * 0.2 - 0.25 * 1.0))
+
+
+@pytest.fixture(scope="module")
+def digits_pair():
+    return binary_pair(load_digits_dataset(), 3, 8, seed=0)
+
+
+SMALL = LearnerConfig(conv_layers=(8, 8), fc_layers=(8, 1), batch_size=25, epochs=3, learning_rate=3e-3)
+
+
+def test_fit_base_learner_learns_and_is_seeded(digits_pair):
+    p = digits_pair
+    a = fit_base_learner(p.x_train, p.y_train, SMALL, seed=3)
+    b = fit_base_learner(p.x_train, p.y_train, SMALL, seed=3)
+    sa = a.predict(p.x_train)
+    np.testing.assert_array_equal(sa, b.predict(p.x_train))
+    assert sa.dtype == np.float64 and np.all(np.abs(sa) <= 1.0)
+    assert misclassified(sa, p.y_train).mean() < 0.25
+    assert a.history[-1] < a.history[0]
+    with pytest.raises(ValueError, match="labels must be -1 or \\+1"):
+        fit_base_learner(p.x_train, (p.y_train + 1) // 2, SMALL)
+
+
+# ---------------------------------------------------------------------------------- DDA loop
+
+
+def _config(**kw):
+    initial = LearnerConfig(conv_layers=(4,), fc_layers=(4, 1), batch_size=25, epochs=2, learning_rate=3e-3)
+    refine = LearnerConfig(conv_layers=(8, 8), fc_layers=(8, 1), batch_size=10, epochs=15, learning_rate=3e-3)
+    base = dict(nu=0.2, initial=initial, generation=SMALL, refinement=refine, refinement_iters=4, seed=0)
+    base.update(kw)
+    return DDAConfig(**base)
+
+
+@pytest.mark.parametrize("variant", ["NL", "LL"])
+def test_dda_improves_on_initial_learner(digits_pair, variant):
+    p = digits_pair
+    res = dda(p.x_train, p.y_train, _config(variant=variant), p.x_val, p.y_val)
+    h = res.history
+    assert h[0].phase == "initial" and h[0].n_learners == 1
+    assert {r.phase for r in h[1:]} <= {"generation", "refinement"}
+    assert sum(r.phase == "refinement" for r in h) == 4
+    initial_errors = h[0].misclassified_train
+    assert initial_errors > 10  # a weak start leaves room
+    assert h[-1].misclassified_train < initial_errors
+    # adding columns to (6.5) can only raise its optimum
+    objs = [r.master_objective for r in h[1:]]
+    assert all(b >= a - 1e-9 for a, b in zip(objs, objs[1:]))
+    last = h[-1]
+    assert len(last.alpha) == last.n_learners == len(res.learners)
+    assert sum(last.alpha) == pytest.approx(1.0)
+    assert last.active_set_size >= np.ceil(0.2 * p.n_train)
+    assert last.misclassified_val is not None and last.diversity_val is not None
+    assert all(b.wall_time >= a.wall_time for a, b in zip(h, h[1:]))
+    # the returned ensemble reproduces the recorded training error
+    assert np.count_nonzero(res.predict(p.x_train) != p.y_train) == last.misclassified_train
+
+
+def test_dda_generation_stop_rule_and_pricing_stop(digits_pair):
+    p = digits_pair
+    res = dda(p.x_train, p.y_train, _config(stop_eps=10.0, max_generation_iters=3))
+    gen = [r for r in res.history if r.phase == "generation"]
+    assert 1 <= len(gen) <= 3
+    # it stopped early only because line 11 of Algorithm 6.1 held
+    if len(gen) < 3:
+        assert gen[-1].active_overlap > 0.2 * gen[-1].active_set_size
+    # (6.13) with a huge epsilon: no refinement learner can improve the ensemble
+    assert not any(r.phase == "refinement" for r in res.history)
+    assert res.stop_reason.startswith("(6.13)")
+    with pytest.raises(ValueError, match="variant must be one of"):
+        DDAConfig(variant="XL")

@@ -1,0 +1,258 @@
+"""Tests of the LP master problem (6.5)/(6.6) and the active-set rule (6.9)."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.optimize
+import scipy.sparse as sp
+
+from agents.ensembles.master import (
+    MasterSolution,
+    active_set,
+    solve_master,
+)
+
+
+def _instance(m, n, seed, kind="tanh"):
+    """Learner outputs correlated with the labels, like trained base learners."""
+    rng = np.random.default_rng(seed)
+    y = rng.choice([-1.0, 1.0], size=m)
+    H = np.tanh(rng.normal(size=(m, n)) + 0.6 * y[:, None])
+    if kind == "sign":  # saturated outputs: many ties among the margins
+        H = np.sign(H)
+    return H, y
+
+
+# Independent formulations for scipy's linprog, written from the thesis's equations.
+
+
+def _linprog_primal(H, y, nu):
+    """(6.5) with x = [alpha (n), xi (m), rho]: min -rho + lam sum xi."""
+    m, n = H.shape
+    lam = 1.0 / (nu * m)
+    c = np.concatenate([np.zeros(n), np.full(m, lam), [-1.0]])
+    # rho - y_j sum_i alpha_i H_ji - xi_j <= 0
+    A_ub = sp.hstack(
+        [sp.csr_matrix(-(y[:, None] * H)), -sp.identity(m), sp.csr_matrix(np.ones((m, 1)))]
+    ).tocsr()
+    A_eq = sp.csr_matrix(np.concatenate([np.ones(n), np.zeros(m), [0.0]])[None, :])
+    bounds = [(0, None)] * (n + m) + [(None, None)]
+    res = scipy.optimize.linprog(
+        c, A_ub=A_ub, b_ub=np.zeros(m), A_eq=A_eq, b_eq=[1.0], bounds=bounds, method="highs"
+    )
+    assert res.status == 0, res.message
+    return -res.fun
+
+
+def _linprog_dual(H, y, nu):
+    """(6.6) with x = [u (m), beta]: min beta."""
+    m, n = H.shape
+    lam = 1.0 / (nu * m)
+    c = np.concatenate([np.zeros(m), [1.0]])
+    A_ub = np.hstack([(y[:, None] * H).T, -np.ones((n, 1))])  # sum_j u_j y_j h_i(x_j) - beta <= 0
+    A_eq = np.concatenate([np.ones(m), [0.0]])[None, :]
+    bounds = [(0, lam)] * m + [(None, None)]
+    res = scipy.optimize.linprog(
+        c, A_ub=A_ub, b_ub=np.zeros(n), A_eq=A_eq, b_eq=[1.0], bounds=bounds, method="highs"
+    )
+    assert res.status == 0, res.message
+    return res.fun
+
+
+@pytest.fixture(scope="module")
+def medium():
+    H, y = _instance(1500, 12, seed=3)
+    nu = 0.2
+    return H, y, nu, _linprog_primal(H, y, nu), _linprog_dual(H, y, nu)
+
+
+def test_linprog_references_agree(medium):
+    _, _, _, primal, dual = medium
+    assert primal == pytest.approx(dual, abs=1e-9)  # strong duality of the reference itself
+
+
+@pytest.mark.parametrize("working_set", [True, False])
+def test_highspy_backend_matches_linprog_and_cvxpy(medium, working_set):
+    H, y, nu, primal, _ = medium
+    direct = solve_master(H, y, nu, working_set=working_set)
+    assert direct.backend == "highspy"  # the default for HiGHS on (6.6)
+    modelled = solve_master(H, y, nu, backend="cvxpy", working_set=working_set)
+    assert modelled.objective == pytest.approx(primal, abs=1e-7)
+    assert direct.objective == pytest.approx(primal, abs=1e-7)
+    assert direct.duality_gap < 1e-9
+    np.testing.assert_array_equal(active_set(direct), active_set(modelled))
+    with pytest.raises(ValueError, match="backend='highspy' solves \\(6.6\\) with HiGHS only"):
+        solve_master(H, y, nu, "clarabel", backend="highspy")
+
+
+@pytest.mark.parametrize(
+    "solver,formulation,working_set,backend,tol",
+    [
+        ("highs", "dual", True, "auto", 1e-7),
+        ("highs", "dual", False, "auto", 1e-7),
+        ("highs", "dual", True, "cvxpy", 1e-7),
+        ("highs", "dual", False, "cvxpy", 1e-7),
+        ("highs", "primal", True, "auto", 1e-7),
+        ("clarabel", "dual", True, "auto", 1e-6),
+        ("clarabel", "primal", True, "auto", 1e-6),
+        ("clarabel", "primal", False, "auto", 1e-6),
+    ],
+)
+def test_optimum_matches_independent_linprog(medium, solver, formulation, working_set, backend, tol):
+    H, y, nu, primal, dual = medium
+    res = solve_master(H, y, nu, solver, formulation=formulation, working_set=working_set,
+                       backend=backend)
+    assert isinstance(res, MasterSolution)
+    assert res.objective == pytest.approx(primal, abs=tol)
+    assert res.objective == pytest.approx(dual, abs=tol)
+    # (alpha, rho) is optimal for (6.5) and u for (6.6), not just the reported value
+    assert res.primal_objective == pytest.approx(primal, abs=tol)
+    assert res.dual_objective == pytest.approx(dual, abs=tol)
+    assert res.duality_gap < 10 * tol
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("nu", [0.05, 0.3, 1.0])
+def test_small_random_instances_match_linprog(seed, nu):
+    H, y = _instance(300, 6, seed, kind="sign" if seed == 2 else "tanh")
+    ref = _linprog_primal(H, y, nu)
+    res = solve_master(H, y, nu)
+    assert res.objective == pytest.approx(ref, abs=1e-7)
+    assert res.primal_objective == pytest.approx(ref, abs=1e-7)
+    assert res.dual_objective == pytest.approx(ref, abs=1e-7)
+
+
+def test_solution_is_feasible_and_consistent(medium):
+    H, y, nu, _, _ = medium
+    res = solve_master(H, y, nu)
+    m, n = H.shape
+    assert res.lam == pytest.approx(1.0 / (nu * m))
+    assert res.alpha.shape == (n,) and res.u.shape == (m,)
+    assert np.all(res.alpha >= 0) and res.alpha.sum() == pytest.approx(1.0, abs=1e-12)
+    assert np.all(res.u >= -1e-12) and np.all(res.u <= res.lam * (1 + 1e-9))
+    assert res.u.sum() == pytest.approx(1.0, abs=1e-9)
+    assert res.beta == pytest.approx(res.objective, abs=1e-9)
+    np.testing.assert_allclose(res.margins, y * (H @ res.alpha))
+    np.testing.assert_allclose(res.edges, (res.u * y) @ H)
+    # complementary slackness: points strictly below the margin carry full weight lam,
+    # points strictly above carry none
+    below = res.margins < res.rho - 1e-9
+    above = res.margins > res.rho + 1e-9
+    np.testing.assert_allclose(res.u[below], res.lam, rtol=1e-9)
+    assert np.all(res.u[above] == 0.0)
+    assert res.solver == "highs" and res.status == "optimal" and res.solve_time > 0
+    assert res.backend == "highspy" and res.formulation == "dual"
+
+
+def test_highs_duals_are_sparse_vertex(medium):
+    """Section 6.2.3: u is 0 or lam apart from at most n_learners + 1 entries; |R| ~ nu |T|."""
+    H, y, nu, _, _ = medium
+    m, n = H.shape
+    res = solve_master(H, y, nu, "highs")
+    positive = np.count_nonzero(res.u > 0)
+    assert math.ceil(nu * m) <= positive <= math.ceil(nu * m) + n + 1
+    at_bound = np.isclose(res.u, 0.0, atol=1e-15) | np.isclose(res.u, res.lam, rtol=1e-12)
+    assert np.count_nonzero(~at_bound) <= n + 1
+    np.testing.assert_array_equal(active_set(res, tol=0.0), np.flatnonzero(res.u > 0))
+
+
+def test_clarabel_duals_dense_but_threshold_active_set_agrees(medium):
+    H, y, nu, _, _ = medium
+    m, n = H.shape
+    # (6.5) on the full set: u are Clarabel's own multipliers of every margin row
+    ipm = solve_master(H, y, nu, "clarabel", formulation="primal", working_set=False)
+    simplex = solve_master(H, y, nu, "highs")
+    # u_j > 0 would call (almost) every point active under the interior-point solver
+    assert np.count_nonzero(ipm.u > 0) > 0.9 * m
+    assert np.count_nonzero(simplex.u > 0) < 1.2 * nu * m + n + 1
+    r_ipm, r_simplex = active_set(ipm), active_set(simplex)
+    assert abs(r_ipm.size - nu * m) <= n + 1
+    # the sets can only differ on points with margin (numerically) equal to rho
+    assert np.setxor1d(r_ipm, r_simplex).size <= n + 1
+    assert np.intersect1d(r_ipm, r_simplex).size >= 0.98 * r_simplex.size
+
+
+def test_ties_keep_objective_and_bound_active_set():
+    """Saturated (+-1) learners tie many margins; both solvers still agree on the optimum."""
+    H, y = _instance(1000, 8, seed=5, kind="sign")
+    nu = 0.2
+    simplex = solve_master(H, y, nu, "highs")
+    ipm = solve_master(H, y, nu, "clarabel")
+    assert ipm.objective == pytest.approx(simplex.objective, abs=1e-6)
+    r_s, r_i = active_set(simplex), active_set(ipm)
+    # every point strictly below the margin is active for both; tied points may differ
+    below = np.flatnonzero(simplex.margins < simplex.rho - 1e-9)
+    assert np.isin(below, r_s).all() and np.isin(below, r_i).all()
+    assert r_s.size >= math.ceil(nu * 1000)
+
+
+def test_nu_one_gives_uniform_u():
+    H, y = _instance(200, 5, seed=7)
+    res = solve_master(H, y, 1.0)
+    np.testing.assert_allclose(res.u, 1.0 / 200, rtol=1e-9)
+    # with u uniform the objective is the mean margin of the best single learner
+    assert res.objective == pytest.approx(np.max((y[:, None] * H).mean(axis=0)), abs=1e-9)
+
+
+def test_warm_start_alpha0_gives_same_optimum(medium):
+    H, y, nu, primal, _ = medium
+    first = solve_master(H[:, :-1], y, nu)
+    warm = solve_master(H, y, nu, alpha0=np.append(first.alpha, 0.0))
+    assert warm.objective == pytest.approx(primal, abs=1e-7)
+    with pytest.raises(ValueError, match="alpha0"):
+        solve_master(H, y, nu, alpha0=first.alpha)
+
+
+@pytest.mark.parametrize("solver,tol", [("highs", 1e-9), ("clarabel", 1e-6)])
+def test_working_set_exact_from_a_bad_start(solver, tol):
+    """A misleading alpha0 ranks the wrong points first; the violator rounds must repair it."""
+    H, y = _instance(1500, 12, seed=1)
+    H[:, 0] = -H[:, 0]  # anti-correlated learner
+    alpha0 = np.zeros(12)
+    alpha0[0] = 1.0
+    ref = _linprog_primal(H, y, 0.2)
+    res = solve_master(H, y, 0.2, solver, alpha0=alpha0, working_set_factor=1.0)
+    assert res.n_rounds > 1 and res.working_set_size < 1500
+    assert res.objective == pytest.approx(ref, abs=tol)
+    assert res.duality_gap < 10 * tol
+
+
+def test_single_learner():
+    H, y = _instance(100, 1, seed=1)
+    res = solve_master(H, y, 0.3)
+    assert res.alpha.tolist() == [1.0]
+    assert res.objective == pytest.approx(_linprog_primal(H, y, 0.3), abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(nu=0.0), r"nu must lie in \(0, 1\].*nu=0.0"),
+        (dict(nu=1.5), r"nu must lie in \(0, 1\].*nu=1.5"),
+        (dict(nu=float("nan")), r"nu must lie in \(0, 1\]"),
+        (dict(nu="a"), r"nu must be a number"),
+        (dict(y=np.array([1, 0, 1, -1])), r"labels y must be -1 or \+1; got other values \[0.0\]"),
+        (dict(y=np.ones(3)), r"one label per row of H \(4\)"),
+        (dict(H=np.full((4, 2), 1.5)), r"must lie in \[-1, 1\]; got values in \[1.5, 1.5\]"),
+        (dict(H=np.array([[0.1, np.nan]] * 4)), r"H must be finite; H\[0, 1\] = nan"),
+        (dict(H=np.zeros(4)), r"2-D array of shape \(n_points, n_learners\); got shape \(4,\)"),
+        (dict(H=np.zeros((4, 0))), r"at least one point and one learner"),
+        (dict(solver="gurobi"), r"solver must be one of \['clarabel', 'highs'\]; got 'gurobi'"),
+        (dict(formulation="both"), r"formulation must be one of"),
+        (dict(backend="scipy"), r"backend must be 'auto', 'cvxpy' or 'highspy'; got 'scipy'"),
+    ],
+)
+def test_bad_inputs_raise(kwargs, match):
+    args = dict(H=np.zeros((4, 2)), y=np.array([1, -1, 1, -1]), nu=0.5)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        solve_master(**args)
+
+
+def test_active_set_rejects_bad_tol(medium):
+    H, y, nu, _, _ = medium
+    res = solve_master(H[:200], y[:200], nu)
+    for bad in (-0.1, 1.0):
+        with pytest.raises(ValueError, match="tol must lie in"):
+            active_set(res, tol=bad)
