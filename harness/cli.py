@@ -80,7 +80,7 @@ def cmd_list(args) -> int:
         cfg = load_chapter(ch)
         print(f"\n{ch}: {cfg.get('title', '')}")
         print("  envs: " + ", ".join(cfg.get("envs", {})))
-        print("  algorithms: " + ", ".join(f"{n} ({s['algo']})" for n, s in cfg.get("algorithms", {}).items()))
+        print("  algorithms: " + ", ".join(f"{n} ({s.get('algo') or s.get('entry')})" for n, s in cfg.get("algorithms", {}).items()))
         for name, exp in cfg["experiments"].items():
             profs = ", ".join(exp.get("profiles", {}))
             print(f"  {ch}/{name} [{exp.get('kind', 'rl')}; profiles: {profs}]: {exp.get('description', '').strip()}")
@@ -116,8 +116,9 @@ def cmd_run(args) -> int:
     if args.dry_run:
         for job in jobs:
             c = job.config
+            budget = f"{c['total_timesteps']} steps" if job.kind == "rl" else "task"
             print(f"  [{states[job.name]:>10}] {job.experiment:<14} {job.algorithm:<12} {job.env:<16} seed {job.seed}  "
-                  f"{c['total_timesteps']} steps  {job.name}")
+                  f"{budget}  {job.name}")
         return 0
     check_writable(root)
     results = run_jobs(todo, root, executor=args.executor, workers=workers, address=args.address,

@@ -39,10 +39,10 @@ import yaml
 from harness.errors import ConfigError, unknown
 
 PROFILES = ("smoke", "quick", "full")
-KINDS = ("rl",)
+KINDS = ("rl", "task")
 
 CHAPTER_KEYS = {"chapter", "title", "algorithms", "envs", "experiments", "normalisation", "reference", "notes"}
-ALGORITHM_KEYS = {"algo", "policy", "hyperparams", "env_hyperparams", "label", "source"}
+ALGORITHM_KEYS = {"algo", "policy", "hyperparams", "env_hyperparams", "label", "source", "entry", "params"}
 ENV_KEYS = {"kwargs", "label", "entry_point"}
 EXPERIMENT_KEYS = {"kind", "description", "algorithms", "envs", "thesis_ids", "profiles"}
 
@@ -61,6 +61,17 @@ RL_PROFILE_KEYS: dict[str, str] = {
     "hyperparams": "per-algorithm overrides: {algorithm: {param: value}}",
     "torch_threads": "torch threads per job (default 1)",
     "estimated_steps_per_s": "throughput per algorithm for the time estimate: {algorithm: steps/s}",
+    "episode_info": "info keys to summarise at each evaluation's episode ends (numbers averaged, strings counted)",
+}
+# What a profile of a task experiment (supervised learning, analyses: anything that is one Python
+# function per job) may say.
+TASK_PROFILE_KEYS: dict[str, str] = {
+    "seeds": "number of seeds (0..n-1) or a list of seeds",
+    "algorithms": "subset of the experiment's methods",
+    "envs": "subset of the experiment's data sets",
+    "params": "per-method overrides: {method: {param: value}}",
+    "torch_threads": "torch threads per job (default 1)",
+    "estimated_seconds": "expected wall time of one job, for the time estimate",
 }
 _POSITIVE_INT = ("total_timesteps", "eval_freq", "n_eval_episodes", "checkpoint_freq", "max_episode_steps", "n_envs", "torch_threads")
 
@@ -188,8 +199,11 @@ def validate_chapter(cfg: dict[str, Any], source: str = "config") -> None:
     _check_keys(f"{source}: algorithms", algos, set(algos))
     for name, spec in algos.items():
         _check_keys(f"algorithm {name!r}", spec, ALGORITHM_KEYS)
+        if "entry" in spec:  # a task method: one Python function per job
+            _check_task_params(spec, spec.get("params") or {}, where=f"method {name!r}")
+            continue
         if "algo" not in spec:
-            raise ConfigError(f"algorithm {name!r}: missing required key 'algo' (one of: {', '.join(known_algorithms())})")
+            raise ConfigError(f"algorithm {name!r}: missing required key 'algo' (one of: {', '.join(known_algorithms())}) or 'entry'")
         if spec["algo"] not in known_algorithms():
             raise unknown(f"algo of {name!r}:", spec["algo"], known_algorithms())
         check_hyperparams(spec["algo"], spec.get("hyperparams") or {}, where=f"algorithm {name!r}")
@@ -207,6 +221,9 @@ def validate_chapter(cfg: dict[str, Any], source: str = "config") -> None:
         for a in exp.get("algorithms", []):
             if a not in algos:
                 raise unknown(f"algorithm in experiment {exp_name!r}:", a, list(algos))
+            if ("entry" in algos[a]) != (kind == "task"):
+                raise ConfigError(f"experiment {exp_name!r} is of kind {kind!r} but {a!r} is "
+                                  + ("a task method (entry)" if "entry" in algos[a] else "an RL algorithm (algo)"))
         for e in exp.get("envs", []):
             if e not in envs:
                 raise unknown(f"env in experiment {exp_name!r}:", e, list(envs))
@@ -214,7 +231,10 @@ def validate_chapter(cfg: dict[str, Any], source: str = "config") -> None:
         for p, budget in profiles.items():
             if p not in PROFILES:
                 raise unknown(f"profile in experiment {exp_name!r}:", p, PROFILES)
-            _validate_rl_profile(f"{exp_name}.{p}", budget or {}, exp, algos)
+            if kind == "task":
+                _validate_task_profile(f"{exp_name}.{p}", budget or {}, exp, algos)
+            else:
+                _validate_rl_profile(f"{exp_name}.{p}", budget or {}, exp, algos)
 
 
 def _validate_rl_profile(where: str, budget: dict[str, Any], exp: dict[str, Any], algos: dict[str, Any]) -> None:
@@ -229,15 +249,13 @@ def _validate_rl_profile(where: str, budget: dict[str, Any], exp: dict[str, Any]
             v = budget[key]
             if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
                 raise ConfigError(f"profile {where}: {key} must be a positive integer, got {v!r}")
+    info = budget.get("episode_info", [])
+    if not isinstance(info, list) or not all(isinstance(k, str) for k in info):
+        raise ConfigError(f"profile {where}: episode_info must be a list of info keys, got {info!r}")
     fe = budget.get("final_eval_episodes", 0)
     if not isinstance(fe, int) or isinstance(fe, bool) or fe < 0:
         raise ConfigError(f"profile {where}: final_eval_episodes must be an integer >= 0, got {fe!r}")
-    seeds = budget.get("seeds", 1)
-    if isinstance(seeds, bool) or not (
-        (isinstance(seeds, int) and seeds > 0)
-        or (isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds))
-    ):
-        raise ConfigError(f"profile {where}: seeds must be a positive count or a non-empty list of non-negative integers, got {seeds!r}")
+    _check_seeds(where, budget.get("seeds", 1))
     for sub, universe in (("algorithms", exp.get("algorithms", [])), ("envs", exp.get("envs", []))):
         for name in budget.get(sub, []) or []:
             if name not in universe:
@@ -246,6 +264,51 @@ def _validate_rl_profile(where: str, budget: dict[str, Any], exp: dict[str, Any]
         if name not in exp.get("algorithms", []):
             raise unknown(f"algorithm in hyperparams of profile {where}:", name, exp.get("algorithms", []))
         check_hyperparams(algos[name]["algo"], hp or {}, where=f"profile {where}, algorithm {name!r}")
+
+
+def _check_seeds(where: str, seeds: Any) -> None:
+    if isinstance(seeds, bool) or not (
+        (isinstance(seeds, int) and seeds > 0)
+        or (isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds))
+    ):
+        raise ConfigError(f"profile {where}: seeds must be a positive count or a non-empty list of non-negative integers, got {seeds!r}")
+
+
+def _check_task_params(spec: dict[str, Any], params: dict[str, Any], where: str) -> None:
+    """Check a method's params against the dataclass its entry function declares (``params_class``)."""
+    import dataclasses
+
+    entry = spec.get("entry")
+    if not isinstance(entry, str) or ":" not in entry:
+        raise ConfigError(f"{where}: entry must be 'module:function', got {entry!r}")
+    if not isinstance(params, dict):
+        raise ConfigError(f"{where}: params must be a mapping, got {type(params).__name__}")
+    try:
+        fn = import_object(entry)
+    except (ImportError, AttributeError) as exc:
+        raise ConfigError(f"{where}: cannot import entry {entry!r} ({exc})") from None
+    cls = getattr(fn, "params_class", None)
+    if cls is not None:
+        accepted = [f.name for f in dataclasses.fields(cls)]
+        for key in params:
+            if key not in accepted:
+                raise unknown(f"param of {where}:", key, accepted)
+
+
+def _validate_task_profile(where: str, budget: dict[str, Any], exp: dict[str, Any], algos: dict[str, Any]) -> None:
+    _check_keys(f"profile {where}", budget, set(TASK_PROFILE_KEYS))
+    _check_seeds(where, budget.get("seeds", 1))
+    for sub, universe in (("algorithms", exp.get("algorithms", [])), ("envs", exp.get("envs", []))):
+        for name in budget.get(sub, []) or []:
+            if name not in universe:
+                raise unknown(f"{sub[:-1]} in profile {where}:", name, universe)
+    for name, params in (budget.get("params") or {}).items():
+        if name not in exp.get("algorithms", []):
+            raise unknown(f"method in params of profile {where}:", name, exp.get("algorithms", []))
+        _check_task_params(algos[name], params or {}, where=f"profile {where}, method {name!r}")
+    est = budget.get("estimated_seconds")
+    if est is not None and (isinstance(est, bool) or not isinstance(est, (int, float)) or est <= 0):
+        raise ConfigError(f"profile {where}: estimated_seconds must be a positive number, got {est!r}")
 
 
 def seeds_of(budget: dict[str, Any]) -> list[int]:
@@ -269,8 +332,25 @@ def resolve_jobs(chapter_cfg: dict[str, Any], experiment: str, profile: str) -> 
     algos = budget.get("algorithms") or exp.get("algorithms", [])
     envs = budget.get("envs") or exp.get("envs", [])
     jobs: list[Job] = []
+    kind = exp.get("kind", "rl")
     for algo_name in algos:
         spec = chapter_cfg["algorithms"][algo_name]
+        if kind == "task":
+            for env_id in envs:
+                params = copy.deepcopy(spec.get("params") or {})
+                params.update(copy.deepcopy((budget.get("params") or {}).get(algo_name) or {}))
+                env_spec = chapter_cfg["envs"].get(env_id) or {}
+                resolved = {
+                    "entry": spec["entry"],
+                    "params": params,
+                    "env_id": env_id,
+                    "dataset": copy.deepcopy(env_spec.get("kwargs") or {}),
+                    "torch_threads": budget.get("torch_threads", 1),
+                    "estimated_seconds": budget.get("estimated_seconds"),
+                }
+                for seed in seeds_of(budget):
+                    jobs.append(Job(chapter, experiment, kind, algo_name, env_id, seed, profile, resolved))
+            continue
         for env_id in envs:
             hp = copy.deepcopy(spec.get("hyperparams") or {})
             hp.update(copy.deepcopy((spec.get("env_hyperparams") or {}).get(env_id) or {}))
@@ -292,6 +372,8 @@ def resolve_jobs(chapter_cfg: dict[str, Any], experiment: str, profile: str) -> 
                 "n_envs": budget.get("n_envs", 1),
                 "torch_threads": budget.get("torch_threads", 1),
             }
+            if budget.get("episode_info"):  # only when set, so existing jobs keep their hashes
+                resolved["episode_info"] = list(budget["episode_info"])
             for seed in seeds_of(budget):
                 jobs.append(Job(chapter, experiment, exp.get("kind", "rl"), algo_name, env_id, seed, profile, resolved))
     return jobs

@@ -21,13 +21,17 @@ JOB_OVERHEAD_S = 6.0
 
 
 def measured_steps_per_s(jobs: list[Job], results_root: Path) -> dict[tuple[str, str], float]:
-    """Mean measured steps/s per (algo, env) among complete records of these experiments."""
+    """Mean measured steps/s per (algo, env) among complete RL records of these experiments, and
+    mean seconds per (method, data set) among complete task records."""
     seen: dict[tuple[str, str], list[float]] = {}
     dirs = {job.record_dir(results_root).parent for job in jobs}
     for d in dirs:
         for sub in d.glob("*/summary.json") if d.exists() else []:
             summ = Record(sub.parent).summary()
             if not summ or summ.get("status") != "done":
+                continue
+            if summ.get("kind") == "task":  # task jobs: measured seconds per job
+                seen.setdefault((summ["algorithm"], summ["env"]), []).append(float(summ.get("wall_time_s") or 0.0))
                 continue
             sps = (summ.get("metrics") or {}).get("steps_per_s")
             if sps:
@@ -38,6 +42,8 @@ def measured_steps_per_s(jobs: list[Job], results_root: Path) -> dict[tuple[str,
 
 def job_seconds(job: Job, measured: dict[tuple[str, str], float]) -> float:
     cfg = job.config
+    if job.kind == "task":
+        return JOB_OVERHEAD_S + float(measured.get((job.algorithm, job.env)) or cfg.get("estimated_seconds") or 60.0)
     algo, env = cfg["algo"], cfg["env_id"]
     sps = measured.get((algo, env))
     if sps is None:

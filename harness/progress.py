@@ -16,7 +16,8 @@ class SweepProgress:
     def __init__(self, jobs: list[Job], results_root: Path, enabled: bool = True):
         self.jobs = jobs
         self.records = {job.name: Record(job.record_dir(results_root)) for job in jobs}
-        self.totals = {job.name: int(job.config.get("total_timesteps", 1)) for job in jobs}
+        # RL jobs count env steps; task jobs report percent done.
+        self.totals = {job.name: int(job.config.get("total_timesteps", 100)) for job in jobs}
         self.finished: dict[str, str] = {}
         self.enabled = enabled
         self.bar = None
@@ -27,9 +28,9 @@ class SweepProgress:
             from tqdm import tqdm
 
             self.bar = tqdm(
-                total=sum(self.totals.values()), unit="step", unit_scale=True, dynamic_ncols=True,
+                total=sum(self.totals.values()), unit="step" if all(j.kind == "rl" for j in jobs) else "unit", unit_scale=True, dynamic_ncols=True,
                 mininterval=0.5, desc="sweep", file=sys.stderr,
-                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} steps [{elapsed}<{remaining}] {postfix}",
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} [{elapsed}<{remaining}] {postfix}",
             )
             self._postfix()
 

@@ -50,6 +50,24 @@ def make_vec_env(env_id: str, env_kwargs: dict[str, Any], seed: int, n_envs: int
         return sb3_make_vec_env(lambda: gym.make(env_id, **kwargs), n_envs=n_envs, seed=seed)
 
 
+def summarise_episode_info(finals: list[dict[str, Any]], keys: list[str]) -> dict[str, float]:
+    """Episode-end info values as curve columns: numbers (and booleans) averaged into
+    ``eval_<key>``, strings counted into fractions ``eval_<key>=<value>`` (e.g. termination causes)."""
+    out: dict[str, float] = {}
+    if not finals:
+        return out
+    for key in keys:
+        values = [f[key] for f in finals if key in f]
+        if not values:
+            continue
+        if all(isinstance(v, (bool, int, float, np.number, np.bool_)) for v in values):
+            out[f"eval_{key}"] = float(np.mean([float(v) for v in values]))
+        else:
+            for v in sorted({str(v) for v in values}):
+                out[f"eval_{key}={v}"] = sum(str(x) == v for x in values) / len(finals)
+    return out
+
+
 def _callback_class():
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -119,9 +137,16 @@ class RLRun:
     def evaluate(self, model, step: int, train_metrics: dict[str, float] | None = None) -> None:
         from stable_baselines3.common.evaluation import evaluate_policy
 
+        keys = self.cfg.get("episode_info") or []
+        finals: list[dict[str, Any]] = []
+
+        def grab(local_vars, _globals):  # the info dict at the end of each evaluation episode
+            if keys and local_vars["dones"][local_vars["i"]]:
+                finals.append(dict(local_vars["infos"][local_vars["i"]]))
+
         returns, lengths = evaluate_policy(
             model, self.eval_env, n_eval_episodes=self.cfg["n_eval_episodes"], deterministic=True,
-            return_episode_rewards=True, warn=False,
+            return_episode_rewards=True, warn=False, callback=grab if keys else None,
         )
         row: dict[str, Any] = {
             "step": int(step),
@@ -130,6 +155,7 @@ class RLRun:
             "eval_return_std": float(np.std(returns)),
             "eval_ep_len_mean": float(np.mean(lengths)),
         }
+        row.update(summarise_episode_info(finals[: self.cfg["n_eval_episodes"]], keys))
         row.update(train_metrics or {})
         self.rows.append(row)
         write_csv_atomic(self.rec.curve_path, self.rows, self._columns())

@@ -25,9 +25,13 @@ def _kind_runner(kind: str) -> Callable[..., dict[str, Any]]:
         from harness.rl import run_rl_job
 
         return run_rl_job
+    if kind == "task":
+        from harness.task import run_task_job
+
+        return run_task_job
     from harness.errors import unknown
 
-    raise unknown("job kind", kind, ["rl"])
+    raise unknown("job kind", kind, ["rl", "task"])
 
 
 def _now() -> str:

@@ -95,3 +95,14 @@ def test_resolved_config_merges_env_and_profile_overrides():
     sac = next(j for j in jobs if j.algorithm == "sac")
     assert sac.config["hyperparams"]["learning_starts"] == 5000
     assert sac.config["hyperparams"]["batch_size"] == 256
+
+
+def test_task_params_are_checked_against_the_entry_dataclass():
+    cfg = _tch()
+    cfg["algorithms"]["logreg"]["params"]["epochz"] = 3
+    with pytest.raises(ConfigError, match=r"unknown param of method 'logreg': 'epochz' \(accepted: epochs, lr, fail\)"):
+        config.validate_chapter(cfg)
+    cfg = _tch()
+    cfg["experiments"]["task"]["algorithms"].append("sac")
+    with pytest.raises(ConfigError, match="is of kind 'task' but 'sac' is an RL algorithm"):
+        config.validate_chapter(cfg)

@@ -50,3 +50,14 @@ def test_unwritable_results_dir_is_a_clear_error(tmp_path):
     blocker.write_text("not a directory")
     with pytest.raises(HarnessError, match=r"results directory .* is not writable"):
         records.check_writable(blocker / "results")
+
+
+def test_episode_info_summary():
+    from harness.rl import summarise_episode_info
+
+    finals = [{"termination": "collision", "is_success": False, "jerk": 1.0},
+              {"termination": "success", "is_success": True, "jerk": 3.0},
+              {"termination": "collision", "is_success": False}]
+    out = summarise_episode_info(finals, ["termination", "is_success", "jerk", "absent"])
+    assert out == {"eval_termination=collision": 2 / 3, "eval_termination=success": 1 / 3,
+                   "eval_is_success": 1 / 3, "eval_jerk": 2.0}

@@ -81,5 +81,21 @@ def test_status_and_dry_run(tmp_path):
     p = subprocess.run(harness_cmd("run", "tch", "--profile", "smoke", "--dry-run", "--results", str(tmp_path)),
                        capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert p.returncode == 0
-    assert "tch @ smoke: 8 jobs (1 complete, 7 to run)" in p.stdout and "estimated time:" in p.stdout
+    assert "tch @ smoke: 12 jobs (1 complete, 11 to run)" in p.stdout and "estimated time:" in p.stdout
     assert not (tmp_path / "smoke" / "tch" / "resume").exists()
+
+
+def test_task_jobs(tmp_path):
+    from harness.executors import run_jobs
+
+    _, jobs = jobs_for("tch/task", "smoke")
+    assert len(jobs) == 4 and all(j.kind == "task" for j in jobs)
+    res = {(r["label"]): r["status"] for r in run_jobs(jobs, tmp_path, workers=2, show_progress=False)}
+    assert sorted(res.values()) == ["done", "done", "failed", "failed"]
+    ok = Record(next(j for j in jobs if j.algorithm == "logreg" and j.seed == 0).record_dir(tmp_path))
+    rows = ok.curve()
+    assert [r["epoch"] for r in rows] == [1, 2, 3, 4] and all("wall_time_s" in r for r in rows)
+    s = ok.summary()
+    assert s["metrics"]["final_train_error"] == rows[-1]["train_error"] and s["metrics"]["n_rows"] == 4
+    bad = Record(next(j for j in jobs if j.algorithm == "logreg_failing").record_dir(tmp_path)).summary()
+    assert bad["error"] == "ValueError: asked to fail"

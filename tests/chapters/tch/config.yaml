@@ -3,6 +3,7 @@ chapter: tch
 title: Harness test chapter
 envs:
   Pendulum-v1: {label: Pendulum}
+  digits-1v7: {label: "digits 1 vs 7", kwargs: {pos: 1, neg: 7}}
   FailingPendulum-v0: {label: "Pendulum that raises at step 150", entry_point: "tests.failing_env:FailingPendulum"}
 algorithms:
   sac:
@@ -11,6 +12,12 @@ algorithms:
   td3:
     algo: td3
     hyperparams: {learning_starts: 100, batch_size: 32, action_noise: {type: normal, sigma: 0.1}, policy_kwargs: {net_arch: [32, 32]}}
+  logreg:
+    entry: "tests.task_fn:fit"
+    params: {lr: 0.5}
+  logreg_failing:
+    entry: "tests.task_fn:fit"
+    params: {fail: true}
   ppo:
     algo: ppo
     hyperparams: {n_steps: 128, batch_size: 32, n_epochs: 2, policy_kwargs: {net_arch: [32, 32]}}
@@ -43,3 +50,10 @@ experiments:
     envs: [FailingPendulum-v0, Pendulum-v1]
     profiles:
       smoke: {seeds: 1, total_timesteps: 300, eval_freq: 150, n_eval_episodes: 1, checkpoint_freq: 300, max_episode_steps: 100}
+  task:
+    kind: task
+    description: a supervised task job (logistic regression on a digits pair)
+    algorithms: [logreg, logreg_failing]
+    envs: [digits-1v7]
+    profiles:
+      smoke: {seeds: 2, params: {logreg: {epochs: 4}}, estimated_seconds: 2}

@@ -10,7 +10,9 @@ def build(ctx):
 
     recs = load_records(ctx.results_root, ctx.profile, ctx.chapter)
     cur = load_curves(ctx.results_root, ctx.profile, ctx.chapter)
-    if cur.empty:
+    if not cur.empty and "eval_return_mean" in cur:
+        cur = cur[cur["eval_return_mean"].notna()]
+    if cur.empty or "eval_return_mean" not in cur:
         return [Artefact("curves", "learning curves", "not run")]
     fig, ax = plt.subplots()
     for (exp, algo), c in cur.groupby(["experiment", "algorithm"]):

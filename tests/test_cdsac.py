@@ -1,0 +1,246 @@
+"""C-DSAC as a Stable-Baselines3 algorithm: learning, reproducibility, save/load, options and failures."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
+
+from agents.cdsac import CDSAC, CDSACPolicy, DivergenceError
+from agents.cdsac.losses import cramer_gaussian
+
+th.set_num_threads(1)
+
+SMALL = {"net_arch": {"pi": [32, 32], "qf": [32, 31]}}
+
+
+def small_model(env="Pendulum-v1", **kwargs) -> CDSAC:
+    kwargs.setdefault("policy_kwargs", SMALL)
+    kwargs.setdefault("learning_starts", 50)
+    kwargs.setdefault("batch_size", 32)
+    kwargs.setdefault("seed", 0)
+    return CDSAC("MlpPolicy", env, **kwargs)
+
+
+def short_pendulum(n_steps: int = 50) -> gym.Env:
+    return gym.make("Pendulum-v1", max_episode_steps=n_steps)
+
+
+@pytest.mark.slow
+def test_learns_pendulum_within_10k_steps():
+    """The deterministic policy's mean return passes -400 within 10k steps (evaluated every 1000 from 4000)."""
+    model = CDSAC("MlpPolicy", "Pendulum-v1", learning_starts=1000, ent_coef=0.2, seed=0,
+                  policy_kwargs={"net_arch": {"pi": [64, 64], "qf": [64, 64]}})
+    eval_env = Monitor(gym.make("Pendulum-v1"))
+    eval_env.reset(seed=1)
+    returns = []
+    model.learn(3000)
+    while model.num_timesteps < 10_000:
+        model.learn(1000, reset_num_timesteps=False)
+        mean_return, _ = evaluate_policy(model, eval_env, n_eval_episodes=5, deterministic=True)
+        returns.append((model.num_timesteps, round(mean_return)))
+        if mean_return > -400:
+            break
+    assert returns[-1][1] > -400, f"(steps, mean return) after each evaluation: {returns}"
+
+
+def test_critic_returns_stacked_mean_and_bounded_std():
+    model = small_model(sigma_min=0.05, sigma_max=3.0)
+    obs = th.randn(7, 3)
+    actions = th.rand(7, 1) * 2 - 1
+    z = model.critic(obs, actions)
+    assert z.shape == (7, 2, 2)
+    assert bool((z[..., 1] >= 0.05).all()) and bool((z[..., 1] <= 3.0).all())
+    # drive the raw std output far beyond both bounds
+    last = model.critic.z_net[-1]
+    with th.no_grad():
+        for raw, bound in ((1e4, 3.0), (-1e4, 0.05)):
+            last.bias[..., 1] = raw
+            assert th.allclose(model.critic(obs, actions)[..., 1], th.tensor(bound))
+
+
+def test_twin_critics_are_independent_networks():
+    model = small_model()
+    first = model.critic.z_net[0]
+    assert first.weight.shape == (2, 4, 32)
+    assert not th.allclose(first.weight[0], first.weight[1])
+    # Normal Glorot: std sqrt(2 / (fan_in + fan_out)), zero biases
+    hidden = CDSAC("MlpPolicy", "Pendulum-v1", seed=0).critic.z_net[2]
+    assert hidden.weight.shape == (2, 256, 255)
+    assert hidden.weight.std().item() == pytest.approx(math.sqrt(2 / (256 + 255)), rel=0.02)
+    assert bool((hidden.bias == 0).all())
+
+
+def test_same_seed_gives_identical_parameters():
+    def parameters():
+        model = small_model(seed=3)
+        model.learn(250)
+        return model.policy.state_dict()
+
+    first, second = parameters(), parameters()
+    assert first.keys() == second.keys()
+    for key in first:
+        assert th.equal(first[key], second[key]), key
+    assert not th.equal(first["critic.z_net.0.weight"], small_model(seed=4).policy.state_dict()["critic.z_net.0.weight"])
+
+
+@pytest.mark.parametrize(
+    "options",
+    [{}, {"cramer": "grid", "grid_points": 21, "grid_bound": 10.0}, {"distributional": False}, {"ent_coef": "auto_0.5"}],
+    ids=["closed", "grid", "sac", "auto-entropy"],
+)
+def test_save_load_round_trip(tmp_path, options):
+    model = small_model(sigma_min=0.02, sigma_max=500.0, **options)
+    model.learn(150)
+    model.save(tmp_path / "model")
+    loaded = CDSAC.load(tmp_path / "model")
+    obs = np.random.default_rng(0).normal(size=(16, 3)).astype(np.float32)
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
+    for key in ("cramer", "distributional", "sigma_min", "sigma_max", "grid_points", "grid_bound", "ent_coef"):
+        assert getattr(loaded, key) == getattr(model, key), key
+    constructor = loaded.policy._get_constructor_parameters()
+    assert (constructor["distributional"], constructor["sigma_min"], constructor["sigma_max"]) == (model.distributional, 0.02, 500.0)
+    for key, value in model.critic.state_dict().items():
+        assert th.equal(loaded.critic.state_dict()[key], value), key
+    # training goes on from the loaded state
+    loaded.set_env(gym.make("Pendulum-v1"))
+    loaded.learn(60, reset_num_timesteps=False)
+    assert loaded._n_updates > model._n_updates
+
+
+def test_policy_alone_round_trips(tmp_path):
+    model = small_model(sigma_min=0.1)
+    model.policy.save(tmp_path / "policy.pth")
+    policy = CDSACPolicy.load(tmp_path / "policy.pth")
+    assert policy.critic.sigma_min == 0.1 and policy.critic.distributional
+    obs = th.randn(4, 3)
+    th.testing.assert_close(policy.critic(obs, th.zeros(4, 1)), model.critic(obs, th.zeros(4, 1)))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"sigma_min": 10.0, "sigma_max": 1.0}, "sigma bounds reversed"),
+        ({"sigma_min": 1.0, "sigma_max": 1.0}, "sigma bounds reversed"),
+        ({"sigma_min": 0.0}, "must be positive"),
+        ({"sigma_min": -1.0, "sigma_max": -0.5}, "must be positive"),
+        ({"cramer": "quantile"}, "Unknown cramer mode 'quantile'; accepted: 'closed', 'grid'"),
+        ({"grid_points": 1}, "grid_points"),
+        ({"grid_bound": -15.0}, "grid_bound"),
+        ({"policy_kwargs": {"sigma_min": 0.5}}, "Pass sigma_min to CDSAC"),
+    ],
+)
+def test_bad_arguments_raise_clear_errors(kwargs, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        CDSAC("MlpPolicy", "Pendulum-v1", **kwargs)
+
+
+def test_vec_env_callbacks_and_tensorboard(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    class CountSteps(BaseCallback):
+        calls = 0
+
+        def _on_step(self) -> bool:
+            CountSteps.calls += 1
+            return True
+
+    env = make_vec_env("Pendulum-v1", n_envs=2, seed=0, env_kwargs={"max_episode_steps": 40})
+    model = small_model(env, tensorboard_log=str(tmp_path / "tb"))
+    checkpoints = CheckpointCallback(save_freq=50, save_path=str(tmp_path / "checkpoints"), name_prefix="cdsac")
+    model.learn(240, callback=[checkpoints, CountSteps()], log_interval=1)
+    assert model.num_timesteps == 240
+    assert CountSteps.calls == 120  # one call per vectorised step of both envs
+    assert len(list((tmp_path / "checkpoints").glob("cdsac_*_steps.zip"))) == 2
+    events = list((tmp_path / "tb").rglob("events.out.tfevents.*"))
+    assert events, "no TensorBoard events file"
+    tags = EventAccumulator(str(events[0].parent)).Reload().Tags()["scalars"]
+    for tag in ("train/critic_std", "train/psi_abs", "train/critic_loss", "train/actor_loss", "train/ent_coef"):
+        assert tag in tags, tags
+
+
+def test_logs_and_keeps_sigma_psi_samples():
+    model = small_model(psi_sample_size=100)
+    model.learn(120)
+    logged = model.logger.name_to_value
+    assert logged["train/critic_std"] >= model.sigma_min
+    assert 0.0 <= logged["train/psi_abs"] <= 1.0
+    samples = model.psi_samples
+    assert samples.shape == (100, 2)
+    assert bool((samples[:, 0] >= model.sigma_min).all())
+    # Ψ = ∂d_e/∂Q = 2Φ(m/s) - 1 lies in [-1, 1]
+    assert bool((np.abs(samples[:, 1]) <= 1.0).all())
+    assert np.abs(samples[:, 1]).max() > 0.0
+
+
+def test_psi_is_the_per_sample_gradient_of_the_loss():
+    """The autograd route used in train() gives ∂d_e/∂Q of each sample, i.e. 2Φ(m/s) - 1."""
+    q = th.randn(5, 2, requires_grad=True)
+    sigma, target_q, target_sigma = th.rand(5, 2) + 0.1, th.randn(5, 1), th.rand(5, 1)
+    cramer_gaussian(q, sigma, target_q, target_sigma).mean().backward()
+    psi = q.grad * q.numel()
+    closed = th.erf((q - target_q) / th.sqrt(2 * (sigma**2 + target_sigma**2)))
+    th.testing.assert_close(psi, closed.detach())
+
+
+def test_sac_switch_builds_scalar_critics_and_trains(tmp_path):
+    model = CDSAC("MlpPolicy", "Pendulum-v1", distributional=False, learning_starts=50, batch_size=32, seed=0)
+    z = model.critic(th.randn(3, 3), th.zeros(3, 1))
+    assert z.shape == (3, 2, 1)
+    assert model.critic.z_net[2].weight.shape == (2, 256, 256)  # SAC's (256, 256), not (256, 255)
+    model.learn(80)
+    assert "train/critic_std" not in model.logger.name_to_value
+    assert math.isfinite(model.logger.name_to_value["train/critic_loss"])
+    model.save(tmp_path / "sac")
+    assert not CDSAC.load(tmp_path / "sac").critic.distributional
+
+
+def test_grid_mode_trains():
+    model = small_model(cramer="grid")
+    model.learn(100)
+    assert math.isfinite(model.logger.name_to_value["train/critic_loss"])
+    assert model.logger.name_to_value["train/n_updates"] == 50
+
+
+def test_multi_input_policy_trains():
+    class DictObservation(gym.ObservationWrapper):
+        def __init__(self, env):
+            super().__init__(env)
+            self.observation_space = gym.spaces.Dict({"state": env.observation_space})
+
+        def observation(self, observation):
+            return {"state": observation}
+
+    model = CDSAC("MultiInputPolicy", DictObservation(short_pendulum()), learning_starts=30, batch_size=16, seed=0,
+                  policy_kwargs=SMALL)
+    model.learn(60)
+    assert model.critic(model.policy.obs_to_tensor({"state": np.zeros(3, np.float32)})[0], th.zeros(1, 1)).shape == (1, 2, 2)
+
+
+class NaNRewardAfter(gym.Wrapper):
+    def __init__(self, env, after: int):
+        super().__init__(env)
+        self.after, self.steps = after, 0
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.steps += 1
+        return obs, (math.nan if self.steps > self.after else reward), terminated, truncated, info
+
+
+def test_non_finite_loss_raises_divergence_error_naming_the_step():
+    model = small_model(NaNRewardAfter(gym.make("Pendulum-v1"), after=60), learning_starts=40, batch_size=64)
+    with pytest.raises(DivergenceError, match=r"^C-DSAC diverged at step (\d+): critic loss is nan") as error:
+        model.learn(200)
+    step = int(re.match(r"C-DSAC diverged at step (\d+)", str(error.value)).group(1))
+    assert 60 < step <= 200
+    # the optimiser never stepped on the non-finite loss
+    assert all(bool(th.isfinite(p).all()) for p in model.policy.parameters())
