@@ -11,7 +11,8 @@ ARGS ?=
 export AZIZ_DATA_DIR ?= $(abspath ../shared/data)
 WORKERS_FLAG := $(if $(WORKERS),--workers $(WORKERS),)
 
-.PHONY: help setup test test-fast smoke reproduce-ch3 figures bench clean-results
+
+.PHONY: help system-deps setup test test-fast smoke reproduce-ch3 figures bench clean-results
 
 help: ## this list
 	@grep -E '^[a-zA-Z0-9_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -19,7 +20,20 @@ help: ## this list
 	@echo "  variables: PROFILE=smoke|quick|full (default quick)  EXECUTOR=local|ray  WORKERS=N  RESULTS=dir"
 	@echo "             AZIZ_DATA_DIR (data sets; default ../shared/data)"
 
+# Debian packages: libosmesa6 for MuJoCo's offscreen renders (Figure 3.3) and dataset-fashion-mnist
+# (chapters 6-7, IDX files in /usr/share/datasets/fashion-mnist). Installed when missing and we are
+# root (CI, containers); otherwise a hint is printed and what needs them is reported missing.
+DEB_PACKAGES := libosmesa6 dataset-fashion-mnist
+
+system-deps: ## Debian packages (as root): libosmesa6 (offscreen renders), dataset-fashion-mnist
+	@missing=$$(for p in $(DEB_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	if [ -z "$$missing" ]; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+		echo "installing $$missing"; (apt-get update -qq || true) && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	else echo "note: install $$missing (apt-get) for offscreen renders and Fashion-MNIST"; fi
+
 $(VENV)/.installed: pyproject.toml
+	@$(MAKE) --no-print-directory system-deps
 	@test -x $(PYTHON) || $(PY) -m venv $(VENV)
 	$(PYTHON) -m pip install -q --upgrade pip
 	# torch first and pinned: this machine holds its CPU build; an unpinned torch pulls a CUDA build

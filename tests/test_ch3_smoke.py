@@ -20,7 +20,8 @@ def test_reproduce_ch3_smoke(tmp_path):
     for env in ("Hopper-v4", "Ant-v4", "HalfCheetah-v4", "Walker2d-v4", "Humanoid-v4"):
         assert (out / "figures" / f"fig_3_4_{env}.png").stat().st_size > 10_000
     assert (out / "figures" / "rliable_aggregates.png").exists() and (out / "figures" / "rliable_profiles.png").exists()
-    for fid in ("Tab 3.1", "Tab 3.2", "Fig 3.4", "Tab 3.3", "rliable"):
+    assert (out / "figures" / "fig_3_3.png").exists()
+    for fid in ("Tab 3.1", "Tab 3.2", "Fig 3.3", "Fig 3.4", "Tab 3.3", "rliable"):
         assert f"| {fid} |" in report
     # the rerun skips every complete record
     p2 = subprocess.run(harness_cmd("run", "ch3", "--profile", "smoke", "--results", str(tmp_path), "--no-report"),

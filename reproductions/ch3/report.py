@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from harness.report import Artefact, ReportContext
-from reproductions.ch3 import fig_3_4, rliable_aggregate, tab_3_1_3_2, tab_3_3
+from reproductions.ch3 import fig_3_3, fig_3_4, rliable_aggregate, tab_3_1_3_2, tab_3_3
 
 NOTES = """
 - **Profiles.** `smoke` checks the pipeline (hundreds of steps); `quick` is a reduced budget sized for
@@ -23,6 +23,7 @@ NOTES = """
 def build(ctx: ReportContext) -> list[Artefact]:
     arts: list[Artefact] = []
     arts += tab_3_1_3_2.build(ctx)
+    arts.append(fig_3_3.build(ctx))
     arts.append(fig_3_4.build(ctx))
     arts.append(tab_3_3.build(ctx))
     arts.append(rliable_aggregate.build(ctx))
