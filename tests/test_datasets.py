@@ -111,14 +111,27 @@ def test_mnist_from_env_data_dir(tmp_path, monkeypatch):
     assert ds.source == "MNIST (IDX files)" and len(ds.y_train) == 12
 
 
-def test_missing_fashion_mnist_says_where_and_how(tmp_path):
+def test_missing_fashion_mnist_says_where_and_how(tmp_path, monkeypatch):
+    import envs.datasets.idx as idx
+
+    # the Debian copy may be installed on this machine: point its location somewhere empty
+    monkeypatch.setattr(idx, "DEBIAN_FASHION_MNIST_DIR", tmp_path / "no-debian-copy")
     with pytest.raises(DatasetNotFoundError) as err:
         load_fashion_mnist(tmp_path / "nowhere")
     assert isinstance(err.value, FileNotFoundError)
     msg = str(err.value)
     assert str(tmp_path / "nowhere" / "fashion-mnist") in msg
-    assert "/usr/share/datasets/fashion-mnist" in msg
+    assert str(tmp_path / "no-debian-copy") in msg
     assert "apt-get install dataset-fashion-mnist" in msg
+
+
+def test_debian_fashion_mnist_loads_when_installed(tmp_path):
+    import envs.datasets.idx as idx
+
+    if not (idx.DEBIAN_FASHION_MNIST_DIR / "train-images-idx3-ubyte.gz").exists():
+        pytest.skip("Debian's dataset-fashion-mnist is not installed")
+    ds = load_fashion_mnist(tmp_path / "nowhere")
+    assert ds.x_train.shape == (60000, 1, 28, 28) and len(ds.y_test) == 10000
 
 
 # --------------------------------------------------------------------- CIFAR-10 pickle batches
