@@ -36,9 +36,11 @@ def short_pendulum(n_steps: int = 50) -> gym.Env:
 
 @pytest.mark.slow
 def test_learns_pendulum_within_10k_steps():
-    """The deterministic policy's mean return passes -400 within 10k steps (evaluated every 1000 from 4000)."""
-    model = CDSAC("MlpPolicy", "Pendulum-v1", learning_starts=1000, ent_coef=0.2, seed=0,
-                  policy_kwargs={"net_arch": {"pi": [64, 64], "qf": [64, 64]}})
+    """The deterministic policy's mean return passes -400 within 10k steps (evaluated every 1000 from 4000).
+
+    The thesis's networks and α = 0.2 (Tables 3.1/3.2); with seed 0 this passes at the first evaluation.
+    """
+    model = CDSAC("MlpPolicy", "Pendulum-v1", learning_starts=1000, ent_coef=0.2, seed=0)
     eval_env = Monitor(gym.make("Pendulum-v1"))
     eval_env.reset(seed=1)
     returns = []

@@ -7,7 +7,7 @@ import pytest
 import torch as th
 from scipy import integrate, special
 
-from agents.cdsac.losses import cramer_gaussian, cramer_gaussian_grid, cramer_gmm
+from agents.cdsac.losses import cramer_gaussian, cramer_gaussian_fast, cramer_gaussian_grid, cramer_gmm
 
 th.set_num_threads(1)
 # quad warns of round-off when it reaches 1e-11 relative accuracy; the results are still far inside the tolerances
@@ -129,6 +129,27 @@ def test_dirac_target_and_two_diracs_have_finite_gradients():
     assert th.isfinite(grid_value).all() and th.isfinite(grid_mu.grad).all()
 
 
+def test_training_loss_matches_autograd_of_the_closed_form():
+    """The hand-written derivatives of the training loop's loss equal autograd's, broadcasting included."""
+    generator = th.Generator().manual_seed(0)
+    mu_a = th.randn(64, 2, dtype=th.float64, generator=generator) * 10
+    sigma_a = 10 ** (th.rand(64, 2, dtype=th.float64, generator=generator) * 5 - 2)
+    mu_b = th.randn(64, 1, dtype=th.float64, generator=generator) * 10
+    sigma_b = 10 ** (th.rand(64, 1, dtype=th.float64, generator=generator) * 5 - 2)
+    sigma_b[::4] = 0.0  # Dirac targets
+    weights = th.rand(64, 2, dtype=th.float64, generator=generator)
+    results = []
+    for loss in (cramer_gaussian, cramer_gaussian_fast):
+        inputs = [t.clone().requires_grad_() for t in (mu_a, sigma_a, mu_b, sigma_b)]
+        value = loss(*inputs)
+        results.append((value, th.autograd.grad((weights * value).sum(), inputs)))
+    (reference, reference_grads), (fast, fast_grads) = results
+    th.testing.assert_close(fast, reference)
+    for fast_grad, reference_grad in zip(fast_grads, reference_grads):
+        assert fast_grad.shape == reference_grad.shape
+        th.testing.assert_close(fast_grad, reference_grad)
+
+
 @pytest.mark.parametrize("loss", [cramer_gaussian, cramer_gaussian_grid])
 def test_shape_mismatch_names_the_shapes(loss):
     with pytest.raises(ValueError, match=r"\(3,\).*\(4,\)"):
@@ -168,3 +189,13 @@ def test_mixture_of_one_kernel_is_the_gaussian_case_and_batches():
     assert batch.shape == (5,)
     with pytest.raises(ValueError, match="one shape"):
         cramer_gmm(th.ones(2), th.ones(3), th.ones(2), one, one, one)
+
+
+def test_figures_3_1_and_3_2_build(tmp_path):
+    from reproductions.ch3 import fig_3_1_3_2
+
+    report = fig_3_1_3_2.build(tmp_path, "smoke")
+    assert report["ids"] == ["Fig 3.1", "Fig 3.2"]
+    assert sorted(p.rsplit("/", 1)[-1] for p in report["files"]) == ["fig_3_1.pdf", "fig_3_1.png", "fig_3_2.pdf", "fig_3_2.png"]
+    assert all((tmp_path / p.rsplit("/", 1)[-1]).stat().st_size > 0 for p in report["files"])
+    assert "extra factor 1/σ" in report["markdown"]

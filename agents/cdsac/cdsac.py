@@ -1,0 +1,434 @@
+"""C-DSAC: Cramér-based Distributional Soft Actor-Critic (thesis Chapter 3, Algorithm 3.1)."""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections import deque
+from collections.abc import Callable
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.utils import get_parameters_by_name, polyak_update
+from torch.nn import functional as F
+
+from agents.cdsac.losses import cramer_gaussian_fast, cramer_gaussian_grid_unchecked
+from agents.cdsac.policies import SIGMA_MAX, SIGMA_MIN, Actor, CDSACPolicy, Critic, MlpPolicy, MultiInputPolicy, check_sigma_bounds
+
+SelfCDSAC = TypeVar("SelfCDSAC", bound="CDSAC")
+
+#: Ways of evaluating the energy distance of the critic loss, see :mod:`agents.cdsac.losses`.
+CRAMER_MODES = ("closed", "grid")
+
+#: (σ, Ψ) pairs kept per gradient step for :attr:`CDSAC.psi_samples`: this many batch rows, all critics.
+PSI_ROWS_PER_STEP = 8
+
+
+class DivergenceError(RuntimeError):
+    """Raised when a C-DSAC loss becomes non-finite; the message names the environment step."""
+
+
+class CDSAC(OffPolicyAlgorithm):
+    """
+    Cramér-based Distributional Soft Actor-Critic (C-DSAC).
+
+    Aziz (2025), *Novel Distributional Reinforcement and Ensemble Learning Algorithms*, Chapter 3,
+    Algorithm 3.1. SAC with twin Gaussian return-distribution critics N(Q_i, σ_i²) trained on the
+    squared Cramér (energy) distance to the soft distributional Bellman target (eqs. 3.5, 3.9):
+    with a' ~ π(·|s') and the target critic of smaller mean at (s', a') (clipped double-Q), the
+    target is N(r + γ(1-d)(Q̄ - α log π(a'|s')), (γ(1-d)σ̄)²), a Dirac at terminal states. The
+    actor minimises α log π(a|s) - min_i Q_i(s, a) (eq. 3.11). ``distributional=False`` turns the
+    same code into SAC (scalar critics, squared-error loss; thesis Section 3.5.3). The structure
+    follows Stable-Baselines3's SAC so that ``train`` differs from it only where C-DSAC does, plus
+    one saving: the actor's backward pass stops at the actor's parameters.
+
+    Logged besides SAC's keys: ``train/critic_std`` (mean predicted σ) and ``train/psi_abs``, the mean
+    |Ψ| of the gradient weights Ψ = ∂d_e/∂Q of Proposition 3.10 (from autograd on the mean output);
+    :attr:`psi_samples` keeps recent (σ, Ψ) pairs. A non-finite loss raises :class:`DivergenceError`
+    before any optimiser step on it.
+
+    :param policy: The policy model to use (MlpPolicy, MultiInputPolicy, ...)
+    :param env: The environment to learn from (if registered in Gym, can be str)
+    :param learning_rate: learning rate for adam optimizer,
+        the same learning rate will be used for all networks (Q-Values, Actor and Value function)
+        it can be a function of the current progress remaining (from 1 to 0)
+    :param buffer_size: size of the replay buffer
+    :param learning_starts: how many steps of the model to collect transitions for before learning starts
+    :param batch_size: Minibatch size for each gradient update
+    :param tau: the soft update coefficient ("Polyak update", between 0 and 1)
+    :param gamma: the discount factor
+    :param train_freq: Update the model every ``train_freq`` steps. Alternatively pass a tuple of frequency and unit
+        like ``(5, "step")`` or ``(2, "episode")``.
+    :param gradient_steps: How many gradient steps to do after each rollout (see ``train_freq``)
+        Set to ``-1`` means to do as many gradient steps as steps done in the environment
+        during the rollout.
+    :param action_noise: the action noise type (None by default), this can help
+        for hard exploration problem. Cf common.noise for the different action noise type.
+    :param replay_buffer_class: Replay buffer class to use (for instance ``HerReplayBuffer``).
+        If ``None``, it will be automatically selected.
+    :param replay_buffer_kwargs: Keyword arguments to pass to the replay buffer on creation.
+    :param optimize_memory_usage: Enable a memory efficient variant of the replay buffer
+        at a cost of more complexity.
+        See https://github.com/DLR-RM/stable-baselines3/issues/37#issuecomment-637501195
+    :param n_steps: When n_step > 1, uses n-step return (with the NStepReplayBuffer) when updating the Q-value network.
+        The target's standard deviation is then discounted by γ^n as well.
+    :param ent_coef: Entropy regularization coefficient α. Fixed by default, as in the thesis
+        (Table 3.2: 0.2, 0.05 for Humanoid). Set it to 'auto' to learn it automatically
+        (and 'auto_0.1' for using 0.1 as initial value)
+    :param target_update_interval: update the target network every ``target_network_update_freq``
+        gradient steps.
+    :param target_entropy: target entropy when learning ``ent_coef`` (``ent_coef = 'auto'``)
+    :param distributional: Gaussian return-distribution critics and the energy-distance loss
+        (C-DSAC). ``False`` gives SAC built from this code: scalar critics with last hidden
+        layer 256 (unless ``policy_kwargs["net_arch"]`` says otherwise) and the squared-error loss.
+    :param cramer: How the energy distance is evaluated: ``"closed"`` (exact closed form,
+        :func:`agents.cdsac.losses.cramer_gaussian`) or ``"grid"`` (numerical integration as in the
+        thesis's implementation, :func:`agents.cdsac.losses.cramer_gaussian_grid`). Ignored when
+        ``distributional=False``.
+    :param sigma_min: Lower bound σ_min of the critics' standard deviation (Table 3.1: 0.01). The critic
+        outputs σ = min(σ_min + softplus(x), σ_max) of its raw output x (see
+        :class:`agents.cdsac.policies.Critic`; the thesis does not say how the bounds are enforced).
+    :param sigma_max: Upper bound σ_max of the critics' standard deviation (Table 3.1: 1000)
+    :param grid_points: Number of grid points of ``cramer="grid"`` (Table 3.1: 31)
+    :param grid_bound: Half-width of the grid in standard deviations of ``cramer="grid"``
+        (Table 3.1: 15)
+    :param psi_sample_size: How many recent (σ, Ψ) pairs of training batches to keep in
+        :attr:`psi_samples` (0 keeps none)
+    :param use_sde: Whether to use generalized State Dependent Exploration (gSDE)
+        instead of action noise exploration (default: False)
+    :param sde_sample_freq: Sample a new noise matrix every n steps when using gSDE
+        Default: -1 (only sample at the beginning of the rollout)
+    :param use_sde_at_warmup: Whether to use gSDE instead of uniform sampling
+        during the warm up phase (before learning starts)
+    :param stats_window_size: Window size for the rollout logging, specifying the number of episodes to average
+        the reported success rate, mean episode length, and mean reward over
+    :param tensorboard_log: the log location for tensorboard (if None, no logging)
+    :param policy_kwargs: additional arguments to be passed to the policy on creation, see
+        :class:`agents.cdsac.policies.CDSACPolicy` (``distributional``, ``sigma_min`` and
+        ``sigma_max`` are passed on from the arguments above)
+    :param verbose: Verbosity level: 0 for no output, 1 for info messages (such as device or wrappers used), 2 for
+        debug messages
+    :param seed: Seed for the pseudo random generators
+    :param device: Device (cpu, cuda, ...) on which the code should be run.
+        Setting it to auto, the code will be run on the GPU if possible.
+    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
+        "MlpPolicy": MlpPolicy,
+        "MultiInputPolicy": MultiInputPolicy,
+    }
+    policy: CDSACPolicy
+    actor: Actor
+    critic: Critic
+    critic_target: Critic
+
+    def __init__(
+        self,
+        policy: str | type[CDSACPolicy],
+        env: GymEnv | str,
+        learning_rate: float | Schedule = 3e-4,
+        buffer_size: int = 1_000_000,  # 1e6
+        learning_starts: int = 100,
+        batch_size: int = 256,
+        tau: float = 0.005,
+        gamma: float = 0.99,
+        train_freq: int | tuple[int, str] = 1,
+        gradient_steps: int = 1,
+        action_noise: ActionNoise | None = None,
+        replay_buffer_class: type[ReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        optimize_memory_usage: bool = False,
+        n_steps: int = 1,
+        ent_coef: str | float = 0.2,
+        target_update_interval: int = 1,
+        target_entropy: str | float = "auto",
+        distributional: bool = True,
+        cramer: str = "closed",
+        sigma_min: float = SIGMA_MIN,
+        sigma_max: float = SIGMA_MAX,
+        grid_points: int = 31,
+        grid_bound: float = 15.0,
+        psi_sample_size: int = 4096,
+        use_sde: bool = False,
+        sde_sample_freq: int = -1,
+        use_sde_at_warmup: bool = False,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ):
+        if cramer not in CRAMER_MODES:
+            raise ValueError(f"Unknown cramer mode {cramer!r}; accepted: {', '.join(map(repr, CRAMER_MODES))}")
+        check_sigma_bounds(sigma_min, sigma_max)
+        if int(grid_points) != grid_points or grid_points < 2:
+            raise ValueError(f"grid_points must be an integer >= 2, got {grid_points!r}")
+        if not grid_bound > 0:
+            raise ValueError(f"grid_bound must be positive, got {grid_bound!r}")
+        if int(psi_sample_size) != psi_sample_size or psi_sample_size < 0:
+            raise ValueError(f"psi_sample_size must be a non-negative integer, got {psi_sample_size!r}")
+        policy_kwargs = dict(policy_kwargs or {})
+        for key, value in (("distributional", bool(distributional)), ("sigma_min", sigma_min), ("sigma_max", sigma_max)):
+            if key in policy_kwargs and policy_kwargs[key] != value:
+                raise ValueError(
+                    f"Pass {key} to CDSAC, not in policy_kwargs: got {key}={value!r} and policy_kwargs[{key!r}]={policy_kwargs[key]!r}"
+                )
+            policy_kwargs[key] = value
+
+        super().__init__(
+            policy,
+            env,
+            learning_rate,
+            buffer_size,
+            learning_starts,
+            batch_size,
+            tau,
+            gamma,
+            train_freq,
+            gradient_steps,
+            action_noise,
+            replay_buffer_class=replay_buffer_class,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            optimize_memory_usage=optimize_memory_usage,
+            n_steps=n_steps,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            use_sde=use_sde,
+            sde_sample_freq=sde_sample_freq,
+            use_sde_at_warmup=use_sde_at_warmup,
+            supported_action_spaces=(spaces.Box,),
+            support_multi_env=True,
+        )
+
+        self.target_entropy = target_entropy
+        self.log_ent_coef: th.Tensor | None = None
+        self.ent_coef = ent_coef  # α, the temperature of the entropy bonus
+        self.target_update_interval = target_update_interval
+        self.ent_coef_optimizer: th.optim.Adam | None = None
+        self.distributional = bool(distributional)
+        self.cramer = cramer
+        self.sigma_min = float(sigma_min)
+        self.sigma_max = float(sigma_max)
+        self.grid_points = int(grid_points)
+        self.grid_bound = float(grid_bound)
+        self.psi_sample_size = int(psi_sample_size)
+        self._psi_samples: deque[th.Tensor] = deque()
+
+        if _init_setup_model:
+            self._setup_model()
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        self._create_aliases()
+        # batch-norm running statistics (none with the default MLP), copied to the targets as they are
+        self.batch_norm_stats = get_parameters_by_name(self.critic, ["running_"])
+        self.batch_norm_stats_target = get_parameters_by_name(self.critic_target, ["running_"])
+        # H_target = -dim(A) unless given; only used when α is learned
+        if self.target_entropy == "auto":
+            self.target_entropy = -float(np.prod(self.env.action_space.shape))  # type: ignore[union-attr]
+        else:
+            self.target_entropy = float(self.target_entropy)
+
+        # α: fixed (the thesis, Table 3.2) or learned as in Haarnoja et al. (2018b), "auto" or "auto_<initial α>";
+        # the learned variable is log α, which keeps α positive.
+        if isinstance(self.ent_coef, str) and self.ent_coef.startswith("auto"):
+            initial = float(self.ent_coef.split("_", 1)[1]) if "_" in self.ent_coef else 1.0
+            if not initial > 0.0:
+                raise ValueError(f"The initial value of ent_coef must be greater than 0, got {self.ent_coef!r}")
+            self.log_ent_coef = th.full((1,), math.log(initial), device=self.device).requires_grad_(True)
+            self.ent_coef_optimizer = th.optim.Adam([self.log_ent_coef], lr=self.lr_schedule(1))
+        else:
+            try:
+                value = float(self.ent_coef)
+            except ValueError:
+                raise ValueError(f"ent_coef must be a number, 'auto' or 'auto_<initial value>', got {self.ent_coef!r}") from None
+            self.ent_coef_tensor = th.tensor(value, device=self.device)
+
+        if self.cramer == "closed":
+            self.cramer_loss: Callable[..., th.Tensor] = cramer_gaussian_fast
+        else:
+            self.cramer_loss = functools.partial(
+                cramer_gaussian_grid_unchecked, n_points=self.grid_points, bound=self.grid_bound
+            )
+        self._psi_samples = deque(maxlen=math.ceil(self.psi_sample_size / (PSI_ROWS_PER_STEP * self.critic.n_critics)))
+
+    def _create_aliases(self) -> None:
+        self.actor = self.policy.actor
+        self.critic = self.policy.critic
+        self.critic_target = self.policy.critic_target
+
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        self.policy.set_training_mode(True)
+        optimizers = [self.actor.optimizer, self.critic.optimizer]
+        if self.ent_coef_optimizer is not None:
+            optimizers.append(self.ent_coef_optimizer)
+        self._update_learning_rate(optimizers)
+
+        ent_coef_losses, ent_coefs = [], []
+        actor_losses, critic_losses = [], []
+        critic_stds, psi_abs = [], []
+
+        for gradient_step in range(gradient_steps):
+            batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
+            # γ per transition with n-step returns (γ^n unless the episode ended earlier), else γ
+            discounts = batch.discounts if batch.discounts is not None else self.gamma
+            if self.use_sde:
+                self.actor.reset_noise()  # the noise matrix depends on log_std, which the last step changed
+
+            # a ~ π(·|s), reparameterised (its log-probability feeds α's loss and the actor's)
+            actions_pi, log_prob = self.actor.action_log_prob(batch.observations)
+            log_prob = log_prob.reshape(-1, 1)
+
+            if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
+                # α's loss sees log π as a constant: only log α moves
+                ent_coef = th.exp(self.log_ent_coef.detach())
+                assert isinstance(self.target_entropy, float)
+                ent_coef_loss = -(self.log_ent_coef * (log_prob.detach() + self.target_entropy)).mean()
+                ent_coef_losses.append(ent_coef_loss.item())
+                self.ent_coef_optimizer.zero_grad()
+                ent_coef_loss.backward()
+                self.ent_coef_optimizer.step()
+            else:
+                ent_coef = self.ent_coef_tensor
+            ent_coefs.append(ent_coef.item())
+
+            with th.no_grad():
+                # a' ~ π(·|s')
+                next_actions, next_log_prob = self.actor.action_log_prob(batch.next_observations)
+                # Return distributions of all critic targets: batch x critics x (mean, std)
+                next_z = self.critic_target(batch.next_observations, next_actions)
+                # Clipped double-Q: the whole distribution of the critic with the smaller mean
+                min_critic = next_z[:, :, :1].argmin(dim=1, keepdim=True)
+                next_z = next_z.gather(1, min_critic.expand(-1, -1, next_z.shape[2])).squeeze(1)
+                next_q_values, next_sigmas = next_z[:, :1], next_z[:, 1:]
+                # soft value of s': Q̄ - α log π(a'|s'), then the one-step target mean
+                next_q_values = next_q_values - ent_coef * next_log_prob.reshape(-1, 1)
+                target_q_values = batch.rewards + (1 - batch.dones) * discounts * next_q_values
+                # The target law is r + γZ̄ (3.5): its std scales by γ, and is 0 (a Dirac) at terminal states
+                target_sigmas = (1 - batch.dones) * discounts * next_sigmas
+
+            # Z_i(s, a) of every critic at the replayed actions: batch x critics x (mean, std)
+            current_z = self.critic(batch.observations, batch.actions)
+            current_q_values = current_z[:, :, 0]
+
+            if self.distributional:
+                # Keeps ∂loss/∂Q, from which the gradient weights Ψ of Proposition 3.10 follow
+                current_q_values.retain_grad()
+                # Energy distance to the target (3.9), mean over batch and critics
+                critic_loss = self.cramer_loss(current_q_values, current_z[:, :, 1], target_q_values, target_sigmas).mean()
+            else:
+                critic_loss = 0.5 * self.critic.n_critics * F.mse_loss(current_q_values, target_q_values.expand_as(current_q_values))
+            critic_losses.append(critic_loss.item())
+            self._raise_if_diverged("critic", critic_losses[-1], gradient_step)
+
+            self.critic.optimizer.zero_grad()
+            critic_loss.backward()
+            self.critic.optimizer.step()
+
+            if self.distributional:
+                # Ψ = ∂d_e/∂Q per sample and critic; the loss averages numel() of them
+                psi = current_q_values.grad * current_q_values.numel()
+                critic_stds.append(current_z[:, :, 1].detach().mean())
+                psi_abs.append(psi.abs().mean())
+                self._record_psi_samples(current_z[:, :, 1].detach(), psi)
+
+            # Actor loss (3.11): α log π(a|s) - min_i Q_i(s, a) at the policy's own actions
+            q_values_pi = self.critic(batch.observations, actions_pi)[:, :, 0]
+            min_qf_pi, _ = th.min(q_values_pi, dim=1, keepdim=True)
+            actor_loss = (ent_coef * log_prob - min_qf_pi).mean()
+            actor_losses.append(actor_loss.item())
+            self._raise_if_diverged("actor", actor_losses[-1], gradient_step)
+
+            self.actor.optimizer.zero_grad()
+            # Back-propagate into the actor only: SAC also computes the critics' weight gradients
+            # here and then discards them, one large matrix product per critic layer
+            actor_loss.backward(inputs=list(self.actor.parameters()))
+            self.actor.optimizer.step()
+
+            # θ̄ ← τθ + (1 - τ)θ̄ every target_update_interval updates (every step in the thesis)
+            if gradient_step % self.target_update_interval == 0:
+                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+                polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
+
+        self._n_updates += gradient_steps
+
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/ent_coef", np.mean(ent_coefs))
+        self.logger.record("train/actor_loss", np.mean(actor_losses))
+        self.logger.record("train/critic_loss", np.mean(critic_losses))
+        if len(ent_coef_losses) > 0:
+            self.logger.record("train/ent_coef_loss", np.mean(ent_coef_losses))
+        if len(critic_stds) > 0:
+            self.logger.record("train/critic_std", th.stack(critic_stds).mean().item())
+            self.logger.record("train/psi_abs", th.stack(psi_abs).mean().item())
+
+    def _raise_if_diverged(self, name: str, loss: float, gradient_step: int) -> None:
+        # Checked before the optimiser step, so the parameters stay those of the last finite loss.
+        if not math.isfinite(loss):
+            raise DivergenceError(
+                f"C-DSAC diverged at step {self.num_timesteps}: {name} loss is {loss} "
+                f"(gradient update {self._n_updates + gradient_step + 1})"
+            )
+
+    def _record_psi_samples(self, sigmas: th.Tensor, psi: th.Tensor) -> None:
+        if self.psi_sample_size > 0:
+            # Batch rows are drawn uniformly from the buffer, so the first rows are a uniform sample.
+            rows = slice(0, PSI_ROWS_PER_STEP)
+            self._psi_samples.append(th.stack((sigmas[rows].flatten(), psi[rows].flatten()), dim=1))
+
+    @property
+    def psi_samples(self) -> np.ndarray:
+        """Recent (σ, Ψ) pairs from training batches, shape (n, 2), oldest first.
+
+        σ is a critic's predicted standard deviation at a replayed (s, a) and Ψ = ∂d_e/∂Q the
+        gradient weight of its energy-distance loss (Proposition 3.10), for plotting |Ψ| against σ.
+        At most ``psi_sample_size`` rows (empty with ``distributional=False``).
+        """
+        if len(self._psi_samples) == 0:
+            return np.empty((0, 2), dtype=np.float32)
+        return th.cat(tuple(self._psi_samples)).cpu().numpy()[-self.psi_sample_size :]
+
+    def learn(
+        self: SelfCDSAC,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "CDSAC",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfCDSAC:
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )
+
+    def _excluded_save_params(self) -> list[str]:
+        # Aliases, the loss function (rebuilt from `cramer`) and the Ψ diagnostics
+        return super()._excluded_save_params() + ["actor", "critic", "critic_target", "cramer_loss", "_psi_samples"]  # noqa: RUF005
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts = ["policy", "actor.optimizer", "critic.optimizer"]
+        if self.ent_coef_optimizer is not None:
+            saved_pytorch_variables = ["log_ent_coef"]
+            state_dicts.append("ent_coef_optimizer")
+        else:
+            saved_pytorch_variables = ["ent_coef_tensor"]
+        return state_dicts, saved_pytorch_variables
