@@ -36,7 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("list", help="chapters, experiments, algorithms, envs and profiles")
 
     run = sub.add_parser("run", help="run an experiment's jobs (skips complete records, resumes incomplete ones)")
-    run.add_argument("experiment", help="a chapter (ch3: every experiment) or one experiment (ch3/baselines)")
+    run.add_argument("experiment", help="a chapter (ch3: every experiment) or one experiment (ch3/matrix)")
     _profile_arg(run)
     run.add_argument("--executor", default="local", help="local | ray (default: local)")
     run.add_argument("--workers", type=int, default=None, help="parallel jobs (default: number of cores)")

@@ -62,6 +62,8 @@ RL_PROFILE_KEYS: dict[str, str] = {
     "torch_threads": "torch threads per job (default 1)",
     "estimated_steps_per_s": "throughput per algorithm for the time estimate: {algorithm: steps/s}",
     "episode_info": "info keys to summarise at each evaluation's episode ends (numbers averaged, strings counted)",
+    "eval_hooks": "analyses run at evaluations: ['module:function'], each fn(model, hook_ctx) -> {name: number}",
+    "eval_hook_every": "run the eval_hooks at every n-th evaluation (default 1)",
 }
 # What a profile of a task experiment (supervised learning, analyses: anything that is one Python
 # function per job) may say.
@@ -252,6 +254,17 @@ def _validate_rl_profile(where: str, budget: dict[str, Any], exp: dict[str, Any]
     info = budget.get("episode_info", [])
     if not isinstance(info, list) or not all(isinstance(k, str) for k in info):
         raise ConfigError(f"profile {where}: episode_info must be a list of info keys, got {info!r}")
+    hooks = budget.get("eval_hooks", [])
+    if not isinstance(hooks, list) or not all(isinstance(h, str) and ":" in h for h in hooks):
+        raise ConfigError(f"profile {where}: eval_hooks must be a list of 'module:function', got {hooks!r}")
+    for h in hooks:
+        try:
+            import_object(h)
+        except (ImportError, AttributeError) as exc:
+            raise ConfigError(f"profile {where}: cannot import eval hook {h!r} ({exc})") from None
+    every = budget.get("eval_hook_every", 1)
+    if not isinstance(every, int) or isinstance(every, bool) or every <= 0:
+        raise ConfigError(f"profile {where}: eval_hook_every must be a positive integer, got {every!r}")
     fe = budget.get("final_eval_episodes", 0)
     if not isinstance(fe, int) or isinstance(fe, bool) or fe < 0:
         raise ConfigError(f"profile {where}: final_eval_episodes must be an integer >= 0, got {fe!r}")
@@ -372,15 +385,16 @@ def resolve_jobs(chapter_cfg: dict[str, Any], experiment: str, profile: str) -> 
                 "n_envs": budget.get("n_envs", 1),
                 "torch_threads": budget.get("torch_threads", 1),
             }
-            if budget.get("episode_info"):  # only when set, so existing jobs keep their hashes
-                resolved["episode_info"] = list(budget["episode_info"])
+            for key in ("episode_info", "eval_hooks", "eval_hook_every"):  # only when set, so other jobs keep their hashes
+                if budget.get(key):
+                    resolved[key] = copy.deepcopy(budget[key])
             for seed in seeds_of(budget):
                 jobs.append(Job(chapter, experiment, exp.get("kind", "rl"), algo_name, env_id, seed, profile, resolved))
     return jobs
 
 
 def parse_target(target: str) -> tuple[str, str | None]:
-    """``ch3`` → (ch3, None): every experiment; ``ch3/baselines`` or ``ch3.baselines`` → one."""
+    """``ch3`` → (ch3, None): every experiment; ``ch3/matrix`` or ``ch3.matrix`` → one."""
     for sep in ("/", "."):
         if sep in target:
             chapter, experiment = target.split(sep, 1)
@@ -389,7 +403,7 @@ def parse_target(target: str) -> tuple[str, str | None]:
 
 
 def jobs_for(target: str, profile: str) -> tuple[dict[str, Any], list[Job]]:
-    """The jobs of ``ch3`` (all experiments) or ``ch3/baselines`` at ``profile``."""
+    """The jobs of ``ch3`` (all experiments) or ``ch3/matrix`` at ``profile``."""
     if profile not in PROFILES:
         raise unknown("profile", profile, PROFILES)
     chapter, experiment = parse_target(target)

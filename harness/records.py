@@ -134,6 +134,9 @@ class Record:
 
     path: Path
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "path", Path(self.path))  # a str is accepted too
+
     @property
     def summary_path(self) -> Path:
         return self.path / SUMMARY

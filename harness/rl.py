@@ -31,11 +31,15 @@ CURVE_COLUMNS = ["step", "wall_time_s", "eval_return_mean", "eval_return_std", "
 PROGRESS_INTERVAL_S = 2.0
 
 
-def make_vec_env(env_id: str, env_kwargs: dict[str, Any], seed: int, n_envs: int = 1, max_episode_steps: int | None = None,
-                 entry_point: str | None = None):
-    """A Monitor-wrapped DummyVecEnv of ``n_envs`` copies, seeded ``seed, seed+1, ...``."""
+def make_env(env_id: str, env_kwargs: dict[str, Any], max_episode_steps: int | None = None, entry_point: str | None = None):
+    """One gymnasium env (not vectorised), for analyses that step an env themselves."""
+    return _env_factory(env_id, env_kwargs, max_episode_steps, entry_point)()
+
+
+def _env_factory(env_id: str, env_kwargs: dict[str, Any], max_episode_steps: int | None, entry_point: str | None):
+    """A function that makes the env: the project's envs registered, ``entry_point`` registered under ``env_id``
+    when given, gymnasium's notices about v4 being out of date silenced."""
     import gymnasium as gym
-    from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
 
     import envs  # noqa: F401  registers the project's own environments
 
@@ -44,10 +48,22 @@ def make_vec_env(env_id: str, env_kwargs: dict[str, Any], seed: int, n_envs: int
     kwargs = dict(env_kwargs)
     if max_episode_steps is not None:
         kwargs["max_episode_steps"] = int(max_episode_steps)
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*is out of date.*")
-        warnings.filterwarnings("ignore", category=DeprecationWarning)
-        return sb3_make_vec_env(lambda: gym.make(env_id, **kwargs), n_envs=n_envs, seed=seed)
+
+    def make():
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*is out of date.*")
+            warnings.filterwarnings("ignore", category=DeprecationWarning)
+            return gym.make(env_id, **kwargs)
+
+    return make
+
+
+def make_vec_env(env_id: str, env_kwargs: dict[str, Any], seed: int, n_envs: int = 1, max_episode_steps: int | None = None,
+                 entry_point: str | None = None):
+    """A Monitor-wrapped DummyVecEnv of ``n_envs`` copies, seeded ``seed, seed+1, ...``."""
+    from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
+
+    return sb3_make_vec_env(_env_factory(env_id, env_kwargs, max_episode_steps, entry_point), n_envs=n_envs, seed=seed)
 
 
 def summarise_episode_info(finals: list[dict[str, Any]], keys: list[str]) -> dict[str, float]:
@@ -156,6 +172,7 @@ class RLRun:
             "eval_ep_len_mean": float(np.mean(lengths)),
         }
         row.update(summarise_episode_info(finals[: self.cfg["n_eval_episodes"]], keys))
+        row.update(self.run_hooks(model, step))
         row.update(train_metrics or {})
         self.rows.append(row)
         write_csv_atomic(self.rec.curve_path, self.rows, self._columns())
@@ -166,6 +183,28 @@ class RLRun:
             model.save(tmp)
             os.replace(tmp, self.rec.best_model_path)
         self.report_progress(step, force=True)
+
+    def run_hooks(self, model, step: int) -> dict[str, float]:
+        """Profile ``eval_hooks`` (``module:function``), every ``eval_hook_every``-th evaluation:
+        ``fn(model, hook_ctx) -> {name: number}``, added to the curve row as ``hook/<name>``."""
+        hooks = self.cfg.get("eval_hooks") or []
+        # the evaluation's index from its step, so that a resumed run keeps the same cadence
+        index = max(int(step) // int(self.cfg["eval_freq"]), 1)
+        if not hooks or (index - 1) % int(self.cfg.get("eval_hook_every") or 1):
+            return {}
+        from harness.config import import_object
+
+        cfg = self.cfg
+        hook_ctx = {
+            "make_env": lambda: make_env(cfg["env_id"], cfg["env_kwargs"], cfg.get("max_episode_steps"), cfg.get("env_entry_point")),
+            "seed": self.job.seed + 3 * EVAL_SEED_OFFSET + int(step),
+            "step": int(step), "record": self.rec.path, "config": cfg,
+        }
+        out: dict[str, float] = {}
+        for path in hooks:
+            for k, v in (import_object(path)(model, hook_ctx) or {}).items():
+                out[f"hook/{k}"] = v
+        return out
 
     def _columns(self) -> list[str]:
         cols = list(CURVE_COLUMNS)

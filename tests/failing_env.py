@@ -15,3 +15,18 @@ class FailingPendulum(PendulumEnv):
         if self._steps >= self.FAIL_AT:
             raise RuntimeError(f"simulated crash at env step {self._steps}")
         return super().step(action)
+
+
+class NaNRewardPendulum(PendulumEnv):
+    """Rewards turn NaN from step ``NAN_FROM`` on: an off-policy learner's loss goes non-finite."""
+
+    NAN_FROM = 150
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._steps = 0
+
+    def step(self, action):
+        self._steps += 1
+        obs, reward, terminated, truncated, info = super().step(action)
+        return obs, float("nan") if self._steps >= self.NAN_FROM else reward, terminated, truncated, info

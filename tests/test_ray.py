@@ -59,4 +59,4 @@ def test_killed_ray_worker_is_retried(tmp_path, local_ray):
     s = rec.summary()
     assert s["status"] == "done" and s["pid"] != killed
     assert s["metrics"]["resumed_from_step"] >= 500
-    assert [r["step"] for r in rec.curve()] == list(range(250, 4001, 250))
+    assert [r["step"] for r in rec.curve()] == list(range(250, 2501, 250))

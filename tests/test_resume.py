@@ -52,7 +52,7 @@ def test_sigkill_then_rerun_resumes(tmp_path):
     m = long.summary()["metrics"]
     assert long.state() == "complete" and m["resumed_from_step"] == ck_step
     curve = long.curve()
-    assert [r["step"] for r in curve] == list(range(250, 4001, 250))
+    assert [r["step"] for r in curve] == list(range(250, 2501, 250))
     assert curve[: len(rows_before)] == rows_before
     walls = [r["wall_time_s"] for r in curve]
     assert walls == sorted(walls)

@@ -99,3 +99,21 @@ def test_task_jobs(tmp_path):
     assert s["metrics"]["final_train_error"] == rows[-1]["train_error"] and s["metrics"]["n_rows"] == 4
     bad = Record(next(j for j in jobs if j.algorithm == "logreg_failing").record_dir(tmp_path)).summary()
     assert bad["error"] == "ValueError: asked to fail"
+
+
+def test_diverging_cdsac_is_a_failed_record_naming_the_step(tmp_path):
+    p = subprocess.run(harness_cmd("run", "tch/diverging", "--profile", "smoke", "--results", str(tmp_path), "--no-report"),
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert p.returncode == 1, p.stdout + p.stderr
+    assert "failed 1" in p.stdout
+    (job,) = jobs_for("tch/diverging", "smoke")[1]
+    rec = Record(job.record_dir(tmp_path))
+    assert rec.state() == "failed"
+    error = rec.summary()["error"]
+    assert "DivergenceError: C-DSAC diverged at step" in error, error
+    step = int(error.split("diverged at step ")[1].split(":")[0])
+    assert 150 <= step <= 400  # the first NaN reward enters the buffer at step 150
+    # no NaN curve is left behind as if it were a result: every evaluation kept is finite
+    curve = rec.curve()
+    assert curve and curve[0]["step"] == 100  # the evaluation before the NaNs is kept ...
+    assert all(row["eval_return_mean"] == row["eval_return_mean"] for row in curve)  # ... and none is NaN

@@ -5,6 +5,7 @@ envs:
   Pendulum-v1: {label: Pendulum}
   digits-1v7: {label: "digits 1 vs 7", kwargs: {pos: 1, neg: 7}}
   FailingPendulum-v0: {label: "Pendulum that raises at step 150", entry_point: "tests.failing_env:FailingPendulum"}
+  NaNPendulum-v0: {label: "Pendulum whose rewards turn NaN at step 150", entry_point: "tests.failing_env:NaNRewardPendulum"}
 algorithms:
   sac:
     algo: sac
@@ -12,6 +13,9 @@ algorithms:
   td3:
     algo: td3
     hyperparams: {learning_starts: 100, batch_size: 32, action_noise: {type: normal, sigma: 0.1}, policy_kwargs: {net_arch: [32, 32]}}
+  cdsac:
+    algo: cdsac
+    hyperparams: {learning_starts: 100, batch_size: 32, ent_coef: 0.2, policy_kwargs: {net_arch: [32, 32]}}
   logreg:
     entry: "tests.task_fn:fit"
     params: {lr: 0.5}
@@ -37,12 +41,12 @@ experiments:
     profiles:
       smoke:
         seeds: 1
-        total_timesteps: 4000
+        total_timesteps: 2500
         eval_freq: 250
         n_eval_episodes: 1
         checkpoint_freq: 500
         max_episode_steps: 100
-        hyperparams: {sac: {learning_starts: 3900}}
+        hyperparams: {sac: {learning_starts: 2400}}
   failing:
     kind: rl
     description: one job that raises, one that doesn't
@@ -50,6 +54,13 @@ experiments:
     envs: [FailingPendulum-v0, Pendulum-v1]
     profiles:
       smoke: {seeds: 1, total_timesteps: 300, eval_freq: 150, n_eval_episodes: 1, checkpoint_freq: 300, max_episode_steps: 100}
+  diverging:
+    kind: rl
+    description: C-DSAC on rewards that turn NaN, so that its loss diverges
+    algorithms: [cdsac]
+    envs: [NaNPendulum-v0]
+    profiles:
+      smoke: {seeds: 1, total_timesteps: 400, eval_freq: 100, n_eval_episodes: 1, checkpoint_freq: 400, max_episode_steps: 100}
   task:
     kind: task
     description: a supervised task job (logistic regression on a digits pair)
