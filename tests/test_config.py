@@ -17,19 +17,21 @@ def test_chapters_include_ch3_and_the_test_chapter():
 
 def test_ch3_smoke_expands_to_the_baseline_matrix():
     cfg, jobs = config.jobs_for("ch3", "smoke")
-    base = [j for j in jobs if j.experiment == "baselines"]
-    assert {j.algorithm for j in base} >= {"sac", "td3", "ddpg", "ppo"}
+    base = [j for j in jobs if j.experiment == "matrix"]
+    assert {j.algorithm for j in base} == {"cdsac", "sac", "td3", "ddpg", "ppo", "tqc"}
     assert {j.env for j in base} == {"Hopper-v4", "Ant-v4", "HalfCheetah-v4", "Walker2d-v4", "Humanoid-v4"}
     humanoid_sac = next(j for j in base if j.algorithm == "sac" and j.env == "Humanoid-v4")
     hopper_sac = next(j for j in base if j.algorithm == "sac" and j.env == "Hopper-v4")
     assert humanoid_sac.config["hyperparams"]["ent_coef"] == 0.05  # Table 3.2
     assert hopper_sac.config["hyperparams"]["ent_coef"] == 0.2
-    assert hopper_sac.config["hyperparams"]["learning_starts"] == 100  # smoke override
+    assert hopper_sac.config["hyperparams"]["learning_starts"] == 200  # smoke override
+    cdsac = next(j for j in base if j.algorithm == "cdsac" and j.env == "Humanoid-v4")
+    assert cdsac.config["hyperparams"]["ent_coef"] == 0.05
 
 
 def test_full_profile_has_thesis_budget():
-    _, jobs = config.jobs_for("ch3/baselines", "full")
-    assert len(jobs) == 4 * 5 * 5
+    _, jobs = config.jobs_for("ch3/matrix", "full")
+    assert len(jobs) == 6 * 5 * 5
     assert all(j.config["total_timesteps"] == 1_000_000 and j.config["eval_freq"] == 1000 for j in jobs)
     assert all(j.config["final_eval_episodes"] == 100 for j in jobs)
 
@@ -91,7 +93,7 @@ def test_malformed_yaml_names_file_and_line(tmp_path):
 
 def test_resolved_config_merges_env_and_profile_overrides():
     cfg = copy.deepcopy(config.load_chapter("ch3"))
-    jobs = config.resolve_jobs(cfg, "baselines", "quick")
+    jobs = config.resolve_jobs(cfg, "matrix", "quick")
     sac = next(j for j in jobs if j.algorithm == "sac")
     assert sac.config["hyperparams"]["learning_starts"] == 5000
     assert sac.config["hyperparams"]["batch_size"] == 256

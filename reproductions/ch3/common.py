@@ -10,12 +10,16 @@ from harness.report import ReportContext
 BUDGET_FULL = "1M steps, 5 seeds"
 
 
-def records(ctx: ReportContext) -> pd.DataFrame:
-    return load_records(ctx.results_root, ctx.profile, ctx.chapter)
+MATRIX = "matrix"
 
 
-def curves(ctx: ReportContext) -> pd.DataFrame:
-    return load_curves(ctx.results_root, ctx.profile, ctx.chapter)
+def records(ctx: ReportContext, experiment: str | None = MATRIX) -> pd.DataFrame:
+    """Records of one experiment (the matrix by default; ``None``: all)."""
+    return load_records(ctx.results_root, ctx.profile, ctx.chapter, experiment)
+
+
+def curves(ctx: ReportContext, experiment: str | None = MATRIX) -> pd.DataFrame:
+    return load_curves(ctx.results_root, ctx.profile, ctx.chapter, experiment)
 
 
 def label(ctx: ReportContext, algorithm: str) -> str:

@@ -13,6 +13,108 @@ envs:
   Humanoid-v4: {label: Humanoid}
 
 algorithms:
+  cdsac:
+    algo: cdsac
+    label: C-DSAC
+    source: >-
+      Table 3.1 (shared and C-DSAC rows: critic (256, 255), actor (256, 256), σ in [0.01, 1000]) and Table 3.2
+      (fixed α: 0.2, Humanoid 0.05); the closed-form Cramér loss. learning_starts as for SAC (not stated).
+    hyperparams:
+      learning_rate: 3.0e-4
+      gamma: 0.99
+      buffer_size: 1000000
+      batch_size: 256
+      tau: 0.005
+      train_freq: 1
+      gradient_steps: 1
+      target_update_interval: 1
+      ent_coef: 0.2
+      learning_starts: 10000
+      cramer: closed
+      sigma_min: 0.01
+      sigma_max: 1000.0
+      policy_kwargs: {net_arch: {pi: [256, 256], qf: [256, 255]}}
+    env_hyperparams:
+      Humanoid-v4: {ent_coef: 0.05}
+  cdsac_grid:
+    algo: cdsac
+    label: C-DSAC (grid loss)
+    source: As C-DSAC, with the thesis's numerical Cramér loss (31 grid points over ±15σ, Table 3.1).
+    hyperparams:
+      learning_rate: 3.0e-4
+      gamma: 0.99
+      buffer_size: 1000000
+      batch_size: 256
+      tau: 0.005
+      train_freq: 1
+      gradient_steps: 1
+      target_update_interval: 1
+      ent_coef: 0.2
+      learning_starts: 10000
+      cramer: grid
+      grid_points: 31
+      grid_bound: 15.0
+      sigma_min: 0.01
+      sigma_max: 1000.0
+      policy_kwargs: {net_arch: {pi: [256, 256], qf: [256, 255]}}
+    env_hyperparams:
+      Humanoid-v4: {ent_coef: 0.05}
+  cdsac_auto:
+    algo: cdsac
+    label: C-DSAC (auto α)
+    source: As C-DSAC, with SAC's automatic entropy tuning (target entropy −dim A), the thesis's future work (3.6).
+    hyperparams:
+      learning_rate: 3.0e-4
+      gamma: 0.99
+      buffer_size: 1000000
+      batch_size: 256
+      tau: 0.005
+      train_freq: 1
+      gradient_steps: 1
+      target_update_interval: 1
+      ent_coef: auto
+      learning_starts: 10000
+      cramer: closed
+      policy_kwargs: {net_arch: {pi: [256, 256], qf: [256, 255]}}
+  sac_cdsac_code:
+    algo: cdsac
+    label: SAC from the C-DSAC code
+    source: >-
+      Thesis 3.5.3: the C-DSAC implementation switched back to SAC (scalar critics with last hidden layer 256,
+      squared-error loss), hyperparameters of Table 3.1's SAC rows.
+    hyperparams:
+      learning_rate: 3.0e-4
+      gamma: 0.99
+      buffer_size: 1000000
+      batch_size: 256
+      tau: 0.005
+      train_freq: 1
+      gradient_steps: 1
+      target_update_interval: 1
+      ent_coef: 0.2
+      learning_starts: 10000
+      distributional: false
+      policy_kwargs: {net_arch: {pi: [256, 256], qf: [256, 256]}}
+  tqc:
+    algo: tqc
+    label: TQC
+    source: >-
+      sb3-contrib's TQC (Kuznetsov et al., 2020; not in the thesis) with its defaults, as rl-baselines3-zoo uses
+      them for MuJoCo (2 critics × 25 quantiles, 2 dropped per critic, automatic α, (256, 256) networks), and
+      the shared rows of Table 3.1.
+    hyperparams:
+      learning_rate: 3.0e-4
+      gamma: 0.99
+      buffer_size: 1000000
+      batch_size: 256
+      tau: 0.005
+      train_freq: 1
+      gradient_steps: 1
+      target_update_interval: 1
+      ent_coef: auto
+      learning_starts: 10000
+      top_quantiles_to_drop_per_net: 2
+      policy_kwargs: {net_arch: [256, 256], n_critics: 2, n_quantiles: 25}
   sac:
     algo: sac
     label: SAC
@@ -94,49 +196,97 @@ algorithms:
       policy_kwargs: {net_arch: {pi: [64, 64], vf: [64, 64]}, activation_fn: tanh}
 
 experiments:
-  baselines:
+  matrix:
     kind: rl
-    description: SB3's SAC (thesis hyperparameters), TD3, DDPG and PPO on the five MuJoCo v4 tasks (Fig 3.4, Tab 3.3)
-    algorithms: [sac, td3, ddpg, ppo]
+    description: C-DSAC against SB3's SAC (thesis hyperparameters), TD3, DDPG, PPO and TQC on the five MuJoCo v4 tasks (Fig 3.4, Tab 3.3)
+    algorithms: [cdsac, sac, td3, ddpg, ppo, tqc]
     envs: [Hopper-v4, Ant-v4, HalfCheetah-v4, Walker2d-v4, Humanoid-v4]
     thesis_ids: ["Fig 3.4", "Tab 3.3"]
     profiles:
       # The whole pipeline in a few minutes: a few hundred steps, short episodes. Says nothing about the algorithms.
-      smoke:
+      smoke: &smoke
         seeds: 1
-        total_timesteps: 600
-        eval_freq: 300
-        n_eval_episodes: 2
-        final_eval_episodes: 2
-        checkpoint_freq: 300
-        max_episode_steps: 200
+        total_timesteps: 400
+        eval_freq: 200
+        n_eval_episodes: 1
+        final_eval_episodes: 1
+        checkpoint_freq: 200
+        max_episode_steps: 100
+        eval_hooks: ["harness.overestimation:eval_hook"]
         hyperparams:
-          sac: {learning_starts: 100}
-          td3: {learning_starts: 100}
-          ddpg: {learning_starts: 100}
+          cdsac: {learning_starts: 200}
+          sac: {learning_starts: 200}
+          td3: {learning_starts: 200}
+          ddpg: {learning_starts: 200}
           ppo: {n_steps: 200, batch_size: 50}
-      # Reduced budget: 2 tasks, 2 seeds, 30k steps (3 % of the thesis's 1M): about 40 min on 2 cores.
+          tqc: {learning_starts: 200}
+      # Reduced budget: C-DSAC against SAC on two tasks (Hopper, where the thesis has C-DSAC faster, and
+      # HalfCheetah, where it has SAC ahead), 3 seeds, 50k steps (5 % of the thesis's 1M).
       quick:
-        seeds: 2
+        seeds: 3
+        algorithms: [cdsac, sac]
         envs: [Hopper-v4, HalfCheetah-v4]
-        total_timesteps: 30000
+        total_timesteps: 50000
         eval_freq: 2500
         n_eval_episodes: 5
         final_eval_episodes: 20
         checkpoint_freq: 10000
+        # Overestimation (critic estimate against the return obtained) every 4th evaluation.
+        eval_hooks: ["harness.overestimation:eval_hook"]
+        eval_hook_every: 4
         hyperparams:
+          cdsac: {learning_starts: 5000}
           sac: {learning_starts: 5000}
-          td3: {learning_starts: 5000}
-          ddpg: {learning_starts: 5000}
       # The thesis's protocol (3.5.2): 1M steps, 5 seeds, evaluation every 1000 steps; the best model
       # re-evaluated over 100 episodes (Table 3.3). Episodes per periodic evaluation are not stated: 10.
-      full:
+      full: &full
         seeds: 5
         total_timesteps: 1000000
         eval_freq: 1000
         n_eval_episodes: 10
         final_eval_episodes: 100
         checkpoint_freq: 50000
+        eval_hooks: ["harness.overestimation:eval_hook"]
+        eval_hook_every: 25
+  fig_3_5:
+    kind: rl
+    description: SAC rebuilt from the C-DSAC code on HalfCheetah (Fig 3.5); SB3's SAC comes from the matrix
+    algorithms: [sac_cdsac_code]
+    envs: [HalfCheetah-v4]
+    thesis_ids: ["Fig 3.5"]
+    profiles:
+      smoke:
+        <<: *smoke
+        hyperparams: {sac_cdsac_code: {learning_starts: 200}}
+      quick:
+        seeds: 2
+        total_timesteps: 50000
+        eval_freq: 2500
+        n_eval_episodes: 5
+        final_eval_episodes: 0
+        checkpoint_freq: 10000
+        hyperparams: {sac_cdsac_code: {learning_starts: 5000}}
+      full: *full
+  ablations:
+    kind: rl
+    description: C-DSAC with the thesis's grid loss and with automatic α, against C-DSAC of the matrix
+    algorithms: [cdsac_grid, cdsac_auto]
+    envs: [Hopper-v4, Ant-v4, HalfCheetah-v4, Walker2d-v4, Humanoid-v4]
+    profiles:
+      smoke:
+        <<: *smoke
+        envs: [Hopper-v4]
+        hyperparams: {cdsac_grid: {learning_starts: 200}, cdsac_auto: {learning_starts: 200}}
+      quick:
+        seeds: 2
+        envs: [Hopper-v4]
+        total_timesteps: 50000
+        eval_freq: 2500
+        n_eval_episodes: 5
+        final_eval_episodes: 0
+        checkpoint_freq: 10000
+        hyperparams: {cdsac_grid: {learning_starts: 5000}, cdsac_auto: {learning_starts: 5000}}
+      full: *full
 
 normalisation:
   method: >-

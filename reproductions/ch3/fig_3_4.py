@@ -6,22 +6,7 @@ import numpy as np
 
 from harness import plotting
 from harness.report import Artefact, ReportContext
-from reproductions.ch3 import common
-
-
-def _draw(ax, cur, env, ctx, algos):
-    for algo in algos:
-        c = cur[(cur["env"] == env) & (cur["algorithm"] == algo)]
-        if c.empty:
-            continue
-        piv = c.pivot_table(index="step", columns="seed", values="eval_return_mean")
-        mean, std = piv.mean(axis=1), piv.std(axis=1).fillna(0.0)
-        n = piv.shape[1]
-        ax.plot(piv.index, mean, color=plotting.color(algo), label=f"{common.label(ctx, algo)} ({n})", lw=1.4)
-        ax.fill_between(piv.index, mean - std, mean + std, color=plotting.color(algo), alpha=0.2, lw=0)
-    ax.set_title(env)
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("evaluation return")
+from reproductions.ch3 import common, curves
 
 
 def build(ctx: ReportContext) -> Artefact:
@@ -38,7 +23,7 @@ def build(ctx: ReportContext) -> Artefact:
     files = []
     for env in envs:
         fig, ax = plt.subplots(figsize=(4.2, 3.0))
-        _draw(ax, cur, env, ctx, algos)
+        curves.draw(ax, cur, env, ctx, algos)
         ax.legend(loc="upper left")
         plotting.budget_note(ax, f"{ctx.profile}: {budget}")
         files += plotting.save(fig, ctx.figures_dir / f"fig_3_4_{env}")
@@ -46,7 +31,7 @@ def build(ctx: ReportContext) -> Artefact:
     nrow = int(np.ceil(len(envs) / ncol))
     fig, axes = plt.subplots(nrow, ncol, figsize=(4.0 * ncol, 3.0 * nrow), squeeze=False)
     for ax, env in zip(axes.flat, envs):
-        _draw(ax, cur, env, ctx, algos)
+        curves.draw(ax, cur, env, ctx, algos)
     for ax in list(axes.flat)[len(envs):]:
         ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()

@@ -47,3 +47,21 @@
 "Fig 3.3":
   caption: The five MuJoCo environments
   lines: 2208
+"Tab 2.1":
+  caption: Baselines and targets of the simple K = 2 GMM network (inp → 10 → out), Figure 2.2
+  lines: 1596-1604
+"Tab 2.2":
+  caption: Baselines and targets of the complex K = 2 GMM network (inp → 256 → 256 → out), Figure 2.3
+  lines: 1606-1612
+"Fig 2.2":
+  caption: Simple GMM network fitted to high- and low-variance targets; CDFs and kernel means per iteration
+  lines: 1580-1592
+  statements:
+    - id: simple_fits
+      text: "The simple approximator fits the targets almost perfectly; the kernel means converge to the target means, slowly."
+"Fig 2.3":
+  caption: Complex GMM network (2 × 256) fitted to the targets
+  lines: 1592-1594
+  statements:
+    - id: complex_fails
+      text: "The complex approximator does not sufficiently learn the high-variance target means; predicted and target variances differ markedly."

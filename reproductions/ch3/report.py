@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 from harness.report import Artefact, ReportContext
-from reproductions.ch3 import fig_3_3, fig_3_4, rliable_aggregate, tab_3_1_3_2, tab_3_3
+from pathlib import Path
+
+from reproductions.ch3 import (ablations, fig_3_1_3_2, fig_3_3, fig_3_4, fig_3_5, gmm, overestimation_fig, rliable_aggregate,
+                              tab_3_1_3_2, tab_3_3)
 
 NOTES = """
 - **Profiles.** `smoke` checks the pipeline (hundreds of steps); `quick` is a reduced budget sized for
@@ -20,11 +23,58 @@ NOTES = """
 """
 
 
+def _computed(ctx: ReportContext, ids_titles: list[tuple[str, str]], built: dict, budget: str) -> list[Artefact]:
+    """Artefacts of a section that needs no records (the figures of the analysis and of Section 2.3.5.2).
+
+    The section's text goes with the first id; each figure id takes the files whose name it gives."""
+    arts = []
+    for i, (art_id, title) in enumerate(ids_titles):
+        stem = art_id.lower().replace(" ", "_").replace(".", "_")
+        files = [Path(f) for f in built["files"] if Path(f).stem == stem]
+        thesis = ctx.reference.get(art_id, {}).get("caption", "")
+        arts.append(Artefact(art_id, title, "generated", files=files, thesis=thesis, budget=budget,
+                             ours="see below" if i == 0 else f"see {ids_titles[0][0]}",
+                             markdown=built["markdown"] if i == 0 else ""))
+    return arts
+
+
+def _lemma_figures(ctx: ReportContext) -> list[Artefact]:
+    built = fig_3_1_3_2.build(ctx.figures_dir, ctx.profile)
+    arts = _computed(ctx, [("Fig 3.1", "∂C/∂Q against σ: autograd through the Cramér loss and Lemma 3.8"),
+                           ("Fig 3.2", "ΔΨ against σ for an overestimated target")], built, "exact (no training)")
+    # the verdict comes from the numbers: the lemma's value against autograd's at a σ away from 1
+    import numpy as np
+
+    q, target = fig_3_1_3_2.TARGET_MEAN + 1.0, (fig_3_1_3_2.TARGET_MEAN, fig_3_1_3_2.TARGET_SIGMA)
+    ratios = [fig_3_1_3_2.lemma_gradient(q, s, *target) / float(fig_3_1_3_2.true_gradient(q, np.array([s]), *target)[0])
+              for s in (0.1, 10.0)]
+    if all(abs(r - 1) < 1e-3 for r in ratios):
+        arts[0].verdict = "Lemma 3.8 agrees with autograd"
+    else:
+        arts[0].verdict = (f"Lemma 3.8 contradicted: lemma/true = {ratios[0]:.3g} at σ = 0.1, {ratios[1]:.3g} at σ = 10; "
+                           "the limits of Lemma 3.9 / Prop. 3.10 still hold")
+    return arts
+
+
+def _gmm(ctx: ReportContext) -> list[Artefact]:
+    built = gmm.build(ctx.figures_dir, ctx.profile)
+    budget = f"{ctx.profile}: {gmm.ITERATIONS[ctx.profile][0]} pre-fit + {gmm.ITERATIONS[ctx.profile][1]} fit iterations"
+    return _computed(ctx, [("Tab 2.1", "GMM fits, simple network: configuration and fitted parameters"),
+                           ("Tab 2.2", "GMM fits, complex network: configuration and fitted parameters"),
+                           ("Fig 2.2", "GMM network inp → 10 → out fitted under the energy distance"),
+                           ("Fig 2.3", "GMM network inp → 256 → 256 → out fitted under the energy distance")], built, budget)
+
+
 def build(ctx: ReportContext) -> list[Artefact]:
     arts: list[Artefact] = []
+    arts += _gmm(ctx)
+    arts += _lemma_figures(ctx)
     arts += tab_3_1_3_2.build(ctx)
     arts.append(fig_3_3.build(ctx))
     arts.append(fig_3_4.build(ctx))
     arts.append(tab_3_3.build(ctx))
     arts.append(rliable_aggregate.build(ctx))
+    arts.append(fig_3_5.build(ctx))
+    arts.append(ablations.build(ctx))
+    arts.append(overestimation_fig.build(ctx))
     return arts

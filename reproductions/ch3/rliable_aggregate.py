@@ -15,7 +15,8 @@ from harness.records import write_csv_atomic
 from harness.report import Artefact, ReportContext
 from reproductions.ch3 import common
 
-REPS = 2000
+REPS = 2000  # bootstrap repetitions (quick and full profiles)
+SMOKE_REPS = 200  # the smoke profile checks the pipeline, not the intervals
 SEED = 0
 METRIC = "final_eval_return"
 # Pairs for the probability of improvement, where both algorithms were run.
@@ -26,6 +27,7 @@ def build(ctx: ReportContext) -> Artefact:
     import matplotlib.pyplot as plt
 
     plotting.style()
+    reps = SMOKE_REPS if ctx.profile == "smoke" else REPS
     recs = common.records(ctx)
     budget = common.budget_of(ctx, recs)
     done = recs[recs["state"] == "complete"] if not recs.empty else recs
@@ -38,7 +40,7 @@ def build(ctx: ReportContext) -> Artefact:
     if not scores:
         return Artefact("rliable", "Aggregate over tasks", "not run", budget=budget,
                         markdown="No algorithm has a complete record on every task yet.")
-    point, ci, names = aggregate.aggregate_intervals(scores, reps=REPS, seed=SEED)
+    point, ci, names = aggregate.aggregate_intervals(scores, reps=reps, seed=SEED)
     rows = []
     for algo in scores:
         row = {"algorithm": algo, "runs": scores[algo].shape[0], "tasks": scores[algo].shape[1]}
@@ -51,11 +53,11 @@ def build(ctx: ReportContext) -> Artefact:
     write_csv_atomic(table_csv, rows)
 
     pairs = [(x, y) for x, y in PAIRS if x in scores and y in scores]
-    poi_point, poi_ci = aggregate.probability_of_improvement(scores, pairs, reps=REPS, seed=SEED)
+    poi_point, poi_ci = aggregate.probability_of_improvement(scores, pairs, reps=reps, seed=SEED)
     taus = np.linspace(-0.1, 1.5, 33)
-    prof_point, prof_ci = aggregate.performance_profiles(scores, taus, reps=REPS, seed=SEED)
+    prof_point, prof_ci = aggregate.performance_profiles(scores, taus, reps=reps, seed=SEED)
     steps, se_point, se_ci = aggregate.sample_efficiency(common.curves(ctx), list(scores), envs, low, high,
-                                                         reps=REPS, seed=SEED)
+                                                         reps=reps, seed=SEED)
 
     fig, axes = plt.subplots(1, 4, figsize=(16, 3.4))
     for i, n in enumerate(names):
@@ -67,7 +69,7 @@ def build(ctx: ReportContext) -> Artefact:
         ax.set_yticks(range(len(scores)), [common.label(ctx, a) for a in scores] if i == 0 else [""] * len(scores))
         ax.set_title(n)
         ax.set_xlabel("normalised score")
-    plotting.budget_note(axes[-1], f"{ctx.profile}: {budget}; {REPS} bootstrap reps")
+    plotting.budget_note(axes[-1], f"{ctx.profile}: {budget}; {reps} bootstrap reps")
     agg_files = plotting.save(fig, ctx.figures_dir / "rliable_aggregates")
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.4))
@@ -100,7 +102,7 @@ def build(ctx: ReportContext) -> Artefact:
     more_files = plotting.save(fig, ctx.figures_dir / "rliable_profiles")
 
     lines = ["Normalised score = (score − random) / (thesis − random) per task; "
-             f"metric `{METRIC}` (last evaluation); {REPS} stratified-bootstrap repetitions, random state {SEED}.", "",
+             f"metric `{METRIC}` (last evaluation); {reps} stratified-bootstrap repetitions, random state {SEED}.", "",
              "| algorithm | runs × tasks | IQM [95 % CI] | mean [95 % CI] | median | optimality gap |", "|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {common.label(ctx, r['algorithm'])} | {r['runs']} × {r['tasks']} | {r['IQM']:.3f} [{r['IQM lo']:.3f}, {r['IQM hi']:.3f}] | "

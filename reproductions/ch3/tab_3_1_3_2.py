@@ -15,7 +15,7 @@ THESIS_3_1 = {
 
 def _used_configs(ctx: ReportContext) -> dict[tuple[str, str], dict]:
     out = {}
-    recs = common.records(ctx)
+    recs = common.records(ctx, experiment=None)
     for _, r in recs.iterrows() if not recs.empty else []:
         from pathlib import Path
 

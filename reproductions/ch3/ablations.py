@@ -1,0 +1,48 @@
+"""Ablations the thesis did not run: C-DSAC with its numerical (grid) loss and with automatic α,
+against C-DSAC with the closed-form loss and fixed α from the matrix experiment."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from harness import plotting
+from harness.report import Artefact, ReportContext
+from reproductions.ch3 import common, curves
+
+ALGOS = ["cdsac", "cdsac_grid", "cdsac_auto"]
+
+
+def build(ctx: ReportContext) -> Artefact:
+    import matplotlib.pyplot as plt
+
+    title = "Ablations: grid vs closed-form Cramér loss, automatic vs fixed α"
+    abl = common.curves(ctx, "ablations")
+    if abl.empty:
+        return Artefact("ablations", title, "not run", thesis="(not in the thesis)")
+    base = common.curves(ctx)
+    envs = [e for e in common.env_order(ctx) if e in set(abl["env"])]
+    base = base[(base["algorithm"] == "cdsac") & base["env"].isin(envs)] if not base.empty else base
+    cur = pd.concat([c for c in (abl, base) if not c.empty], ignore_index=True)
+    budget = common.budget_of(ctx, common.records(ctx, "ablations"))
+    plotting.style()
+    ncol = min(3, len(envs))
+    nrow = int(np.ceil(len(envs) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.0 * nrow), squeeze=False)
+    for ax, env in zip(axes.flat, envs):
+        curves.draw(ax, cur, env, ctx, ALGOS)
+        ax.legend(loc="upper left")
+    for ax in list(axes.flat)[len(envs):]:
+        ax.axis("off")
+    plotting.budget_note(axes.flat[0], f"{ctx.profile}: {budget}")
+    files = plotting.save(fig, ctx.figures_dir / "ablations")
+    rows = ["| env | " + " | ".join(common.label(ctx, a) for a in ALGOS) + " |", "|---|" + "---|" * len(ALGOS)]
+    for env in envs:
+        cells = []
+        for a in ALGOS:
+            st = curves.final_stats(cur, a, env)
+            cells.append(f"{st[0]:.0f} ± {st[1]:.0f} (n={st[2]})" if st else "—")
+        rows.append(f"| {env} | " + " | ".join(cells) + " |")
+    md = "Final evaluation return, mean ± std over runs.\n\n" + "\n".join(rows)
+    return Artefact("ablations", title, "generated", files=files, thesis="(not in the thesis)",
+                    ours=f"{len(envs)} task(s)", budget=budget, markdown=md)
