@@ -109,6 +109,9 @@ class Job:
     seed: int
     profile: str
     config: dict[str, Any] = field(hash=False, compare=False)
+    # The profile's estimated_steps_per_s ({algorithm: steps/s}, evaluation included): read by the time
+    # estimate only, kept out of the config so that revising an estimate leaves the records' hashes alone.
+    estimated_steps_per_s: dict[str, float] = field(default_factory=dict, hash=False, compare=False)
 
     @property
     def config_hash(self) -> str:
@@ -388,8 +391,9 @@ def resolve_jobs(chapter_cfg: dict[str, Any], experiment: str, profile: str) -> 
             for key in ("episode_info", "eval_hooks", "eval_hook_every"):  # only when set, so other jobs keep their hashes
                 if budget.get(key):
                     resolved[key] = copy.deepcopy(budget[key])
+            rates = dict(budget.get("estimated_steps_per_s") or {})
             for seed in seeds_of(budget):
-                jobs.append(Job(chapter, experiment, exp.get("kind", "rl"), algo_name, env_id, seed, profile, resolved))
+                jobs.append(Job(chapter, experiment, exp.get("kind", "rl"), algo_name, env_id, seed, profile, resolved, rates))
     return jobs
 
 

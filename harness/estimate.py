@@ -46,9 +46,12 @@ def job_seconds(job: Job, measured: dict[tuple[str, str], float]) -> float:
         return JOB_OVERHEAD_S + float(measured.get((job.algorithm, job.env)) or cfg.get("estimated_seconds") or 60.0)
     algo, env = cfg["algo"], cfg["env_id"]
     sps = measured.get((algo, env))
+    steps = cfg["total_timesteps"]
+    profile_sps = (job.estimated_steps_per_s or {}).get(job.algorithm)
+    if sps is None and profile_sps:  # the profile's own measurement, evaluation included
+        return JOB_OVERHEAD_S + steps / float(profile_sps)
     if sps is None:
         sps = DEFAULT_STEPS_PER_S.get(algo, 60.0) * ENV_FACTOR.get(env, 1.0)
-    steps = cfg["total_timesteps"]
     n_evals = max(1, steps // cfg["eval_freq"])
     max_len = cfg.get("max_episode_steps") or 1000
     # deterministic evaluation runs at roughly 1500 env steps/s; assume full-length episodes

@@ -7,6 +7,7 @@ import re
 
 import gymnasium as gym
 import numpy as np
+from scipy import special
 import pytest
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
@@ -176,11 +177,13 @@ def test_logs_and_keeps_sigma_psi_samples():
     assert logged["train/critic_std"] >= model.sigma_min
     assert 0.0 <= logged["train/psi_abs"] <= 1.0
     samples = model.psi_samples
-    assert samples.shape == (100, 2)
-    assert bool((samples[:, 0] >= model.sigma_min).all())
-    # Ψ = ∂d_e/∂Q = 2Φ(m/s) - 1 lies in [-1, 1]
-    assert bool((np.abs(samples[:, 1]) <= 1.0).all())
-    assert np.abs(samples[:, 1]).max() > 0.0
+    assert samples.shape == (100, 4)
+    sigma, psi, td_error, target_sigma = samples.T
+    assert bool((sigma >= model.sigma_min).all()) and bool((target_sigma >= 0).all())
+    assert np.abs(psi).max() > 0.0
+    # each kept Ψ is the analytic 2Φ(m/s) - 1 of its own (σ, Q - Q', σ'): the columns belong together
+    analytic = special.erf(td_error / np.sqrt(2 * (sigma.astype(np.float64) ** 2 + target_sigma**2)))
+    np.testing.assert_allclose(psi, analytic, atol=1e-4)
 
 
 def test_psi_is_the_per_sample_gradient_of_the_loss():
@@ -246,3 +249,21 @@ def test_non_finite_loss_raises_divergence_error_naming_the_step():
     assert 60 < step <= 200
     # the optimiser never stepped on the non-finite loss
     assert all(bool(th.isfinite(p).all()) for p in model.policy.parameters())
+
+
+def test_psi_eval_hook_keeps_samples_and_replaces_rows_of_a_resumed_step(tmp_path):
+    from harness.records import read_csv
+    from reproductions.ch3 import psi
+
+    model = small_model(psi_sample_size=300)
+    model.learn(120)
+    out = psi.eval_hook(model, {"step": 100, "seed": 0, "record": tmp_path})
+    assert 0.0 < out["psi_abs_mean"] <= 1.0 and out["sigma_mean"] >= model.sigma_min
+    psi.eval_hook(model, {"step": 200, "seed": 1, "record": tmp_path})
+    rows = read_csv(tmp_path / psi.FILE)
+    assert [r["step"] for r in rows] == [100] * psi.ROWS_PER_CALL + [200] * psi.ROWS_PER_CALL
+    # a run resumed from step 150 evaluates at 200 again: the old rows of 200 go, none are doubled
+    psi.eval_hook(model, {"step": 200, "seed": 2, "record": tmp_path})
+    assert len(read_csv(tmp_path / psi.FILE)) == 2 * psi.ROWS_PER_CALL
+    # algorithms without samples are left alone
+    assert psi.eval_hook(object(), {"step": 300, "seed": 0, "record": tmp_path}) == {}

@@ -20,10 +20,10 @@ def test_reproduce_ch3_smoke(tmp_path):
     for env in ("Hopper-v4", "Ant-v4", "HalfCheetah-v4", "Walker2d-v4", "Humanoid-v4"):
         assert (out / "figures" / f"fig_3_4_{env}.png").stat().st_size > 10_000
     assert (out / "figures" / "rliable_aggregates.png").exists() and (out / "figures" / "rliable_profiles.png").exists()
-    for fig in ("fig_3_1", "fig_3_2", "fig_2_2", "fig_2_3", "fig_3_3", "fig_3_5", "ablations", "overestimation"):
+    for fig in ("fig_3_1", "fig_3_2", "fig_2_2", "fig_2_3", "fig_3_3", "fig_3_5", "ablations", "overestimation", "psi_vs_sigma"):
         assert (out / "figures" / f"{fig}.png").stat().st_size > 10_000, fig
     for fid in ("Tab 2.1", "Tab 2.2", "Fig 2.2", "Fig 2.3", "Fig 3.1", "Fig 3.2", "Tab 3.1", "Tab 3.2", "Fig 3.3", "Fig 3.4",
-                "Tab 3.3", "Fig 3.5", "rliable", "ablations", "overestimation"):
+                "Tab 3.3", "Fig 3.5", "rliable", "ablations", "overestimation", "Ψ vs σ"):
         assert f"| {fid} |" in report, fid
     assert "Lemma 3.8 contradicted" in report  # the finding is computed, not copied: see fig_3_1_3_2
     # the rerun skips every complete record

@@ -27,7 +27,7 @@ SelfCDSAC = TypeVar("SelfCDSAC", bound="CDSAC")
 #: Ways of evaluating the energy distance of the critic loss, see :mod:`agents.cdsac.losses`.
 CRAMER_MODES = ("closed", "grid")
 
-#: (σ, Ψ) pairs kept per gradient step for :attr:`CDSAC.psi_samples`: this many batch rows, all critics.
+#: Rows kept per gradient step for :attr:`CDSAC.psi_samples`: this many batch rows, all critics.
 PSI_ROWS_PER_STEP = 8
 
 
@@ -344,7 +344,8 @@ class CDSAC(OffPolicyAlgorithm):
                 psi = current_q_values.grad * current_q_values.numel()
                 critic_stds.append(current_z[:, :, 1].detach().mean())
                 psi_abs.append(psi.abs().mean())
-                self._record_psi_samples(current_z[:, :, 1].detach(), psi)
+                self._record_psi_samples(current_z[:, :, 1].detach(), psi, current_q_values.detach() - target_q_values,
+                                         target_sigmas.expand_as(psi))
 
             # Actor loss (3.11): α log π(a|s) - min_i Q_i(s, a) at the policy's own actions
             q_values_pi = self.critic(batch.observations, actions_pi)[:, :, 0]
@@ -384,22 +385,24 @@ class CDSAC(OffPolicyAlgorithm):
                 f"(gradient update {self._n_updates + gradient_step + 1})"
             )
 
-    def _record_psi_samples(self, sigmas: th.Tensor, psi: th.Tensor) -> None:
+    def _record_psi_samples(self, sigmas: th.Tensor, psi: th.Tensor, td_errors: th.Tensor, target_sigmas: th.Tensor) -> None:
         if self.psi_sample_size > 0:
             # Batch rows are drawn uniformly from the buffer, so the first rows are a uniform sample.
             rows = slice(0, PSI_ROWS_PER_STEP)
-            self._psi_samples.append(th.stack((sigmas[rows].flatten(), psi[rows].flatten()), dim=1))
+            columns = (sigmas, psi, td_errors, target_sigmas)
+            self._psi_samples.append(th.stack([c[rows].flatten() for c in columns], dim=1))
 
     @property
     def psi_samples(self) -> np.ndarray:
-        """Recent (σ, Ψ) pairs from training batches, shape (n, 2), oldest first.
-
-        σ is a critic's predicted standard deviation at a replayed (s, a) and Ψ = ∂d_e/∂Q the
-        gradient weight of its energy-distance loss (Proposition 3.10), for plotting |Ψ| against σ.
-        At most ``psi_sample_size`` rows (empty with ``distributional=False``).
+        """Recent samples from training batches, shape (n, 4), oldest first, columns
+        (σ, Ψ, Q - Q′, σ′): a critic's predicted standard deviation σ and mean Q at a replayed (s, a),
+        the gradient weight Ψ = ∂d_e/∂Q of its energy-distance loss (Proposition 3.10), the mean's
+        error against the target's mean Q′ and the target's standard deviation σ′. For plotting |Ψ|
+        against σ beside the analytic Ψ = 2Φ((Q - Q′)/√(σ² + σ′²)) - 1.
+        At most ``psi_sample_size`` rows (none with ``distributional=False``).
         """
         if len(self._psi_samples) == 0:
-            return np.empty((0, 2), dtype=np.float32)
+            return np.empty((0, 4), dtype=np.float32)
         return th.cat(tuple(self._psi_samples)).cpu().numpy()[-self.psi_sample_size :]
 
     def learn(

@@ -212,7 +212,7 @@ experiments:
         final_eval_episodes: 1
         checkpoint_freq: 200
         max_episode_steps: 100
-        eval_hooks: ["harness.overestimation:eval_hook"]
+        eval_hooks: ["harness.overestimation:eval_hook", "reproductions.ch3.psi:eval_hook"]
         hyperparams:
           cdsac: {learning_starts: 200}
           sac: {learning_starts: 200}
@@ -232,7 +232,7 @@ experiments:
         final_eval_episodes: 20
         checkpoint_freq: 10000
         # Overestimation (critic estimate against the return obtained) every 4th evaluation.
-        eval_hooks: ["harness.overestimation:eval_hook"]
+        eval_hooks: ["harness.overestimation:eval_hook", "reproductions.ch3.psi:eval_hook"]
         eval_hook_every: 4
         hyperparams:
           cdsac: {learning_starts: 5000}
@@ -246,7 +246,7 @@ experiments:
         n_eval_episodes: 10
         final_eval_episodes: 100
         checkpoint_freq: 50000
-        eval_hooks: ["harness.overestimation:eval_hook"]
+        eval_hooks: ["harness.overestimation:eval_hook", "reproductions.ch3.psi:eval_hook"]
         eval_hook_every: 25
   fig_3_5:
     kind: rl

@@ -5,7 +5,8 @@ from __future__ import annotations
 from harness.report import Artefact, ReportContext
 from pathlib import Path
 
-from reproductions.ch3 import (ablations, fig_3_1_3_2, fig_3_3, fig_3_4, fig_3_5, gmm, overestimation_fig, rliable_aggregate,
+from reproductions.ch3 import (ablations, fig_3_1_3_2, fig_3_3, fig_3_4, fig_3_5, gmm, overestimation_fig, psi,
+                              rliable_aggregate,
                               tab_3_1_3_2, tab_3_3)
 
 NOTES = """
@@ -77,4 +78,5 @@ def build(ctx: ReportContext) -> list[Artefact]:
     arts.append(fig_3_5.build(ctx))
     arts.append(ablations.build(ctx))
     arts.append(overestimation_fig.build(ctx))
+    arts.append(psi.build(ctx))
     return arts
