@@ -196,3 +196,49 @@ def test_render_rgb_array():
         assert img.shape == (240, 320, 3) and img.dtype == np.uint8 and img.std() > 0
     finally:
         env.close()
+
+
+def test_joint_smoothness_measures():
+    dt = 0.01
+    t = np.arange(0, 1.0 + 1e-9, dt)
+    line = P.JointSmoothness(dt)
+    for x in t:
+        line.add([0.5 * x, -0.5 * x])
+    assert line.path_length == pytest.approx(math.hypot(0.5, 0.5), rel=1e-9)
+    assert line.mean_sq_jerk == pytest.approx(0.0, abs=1e-6)
+    # q = t^3: the third difference is exact, jerk 6 everywhere; samples folded in uneven batches
+    cubic, whole = P.JointSmoothness(dt), P.JointSmoothness(dt)
+    for k, x in enumerate(t):
+        cubic.add([x**3])
+        whole.add([x**3])
+        if k % 7 == 0:
+            cubic.info()  # reading in between must not change the result
+    assert cubic.mean_sq_jerk == pytest.approx(36.0, rel=1e-6) and cubic.info() == whole.info()
+    # dimensionless jerk: T^5 / L^2 * integral of jerk^2 = 1 / 1 * 36 * (N - 2) dt
+    assert cubic.log_dimensionless_jerk == pytest.approx(math.log10(36.0 * (len(t) - 3) * dt), rel=1e-6)
+    still = P.JointSmoothness(dt)
+    for _ in range(10):
+        still.add([0.0, 0.0])
+    assert still.path_length == 0.0 and "joint_log_dimensionless_jerk" not in still.info()
+    with pytest.raises(ValueError, match="dt must be > 0, got 0"):
+        P.JointSmoothness(0)
+
+
+def test_episode_info_for_smoothness_and_lifting(ik_env):
+    obs, info = ik_env.reset(seed=5)
+    assert info["joint_path_length"] == 0.0 and info["cube_lifted"] is False
+    for _ in range(3):  # above the cube, down and close, lift
+        obs, _, _, _, info = ik_env.step(P.scripted_ik_policy(obs))
+    assert info["cube_lifted"] is True
+    assert info["joint_path_length"] > 0.1 and info["joint_mean_sq_jerk"] > 0
+    assert {"joint_log_dimensionless_jerk", "joint_mean_sq_jerk_20hz", "joint_log_dimensionless_jerk_20hz"} <= set(info)
+
+
+def test_shaped_reward_from_a_mapping():
+    env = P.PandaPickPlaceWallEnv(reward="shaped", shaped={"move_cost": 0.002})
+    try:
+        assert env.shaped == P.ShapedReward(move_cost=0.002)
+    finally:
+        env.close()
+    with pytest.raises(ValueError, match="unknown ShapedReward field"):
+        P.PandaPickPlaceWallEnv(reward="shaped", shaped={"move_costs": 0.002})

@@ -48,6 +48,20 @@ Episode ends (``info["termination"]``):
     ``"move_limit"`` (truncated): the move budget is used up.
     ``None`` while the episode runs.
 
+Other info keys, at every step (running values over the episode so far, so that an
+episode cut off by an outer ``TimeLimit`` wrapper reports them too): ``is_success``,
+``moves``, ``sim_time``, ``cube_position``, ``cube_lifted`` (the cube was held off the
+table at some point of the episode), ``collision_with`` (``"table"``, ``"wall"`` or
+``"tray"`` on a collision, else ``None``) and the smoothness measures of
+:class:`JointSmoothness`: ``joint_path_length`` [rad], ``joint_mean_sq_jerk``
+[rad^2/s^6] and ``joint_log_dimensionless_jerk``. They are computed from the
+simulator's arm joint positions sampled at the fixed rate :data:`SMOOTHNESS_RATE_HZ`
+(240 Hz: every physics step), the same for both environments whatever the agent's
+decision rate, from the joint state at reset on; ``joint_mean_sq_jerk_20hz`` and
+``joint_log_dimensionless_jerk_20hz`` are the same measures from samples every 12
+physics steps (20 Hz, the joint env's control rate), which see the commanded
+sequence of positions but not how the position servo snaps to each new target.
+
 Observation (31 float32): joint positions (7), joint velocities (7), gripper
 width (1), TCP pose (6), cube pose (6), tray position (3), moves used (1).
 
@@ -60,7 +74,8 @@ TCP-to-cube distance after the action, ``I_goal`` 1 on success, and
 (in the joint env every control step is an action, so this term grows to -400
 per step there; the formula is the thesis's, which counts RL-IK moves).
 
-``"shaped"``, Section 4.4, see :class:`ShapedReward`: costs (a constant per
+``"shaped"``, Section 4.4, see :class:`ShapedReward` (``shaped=`` takes a
+``ShapedReward`` or a mapping of its fields, e.g. from a YAML config): costs (a constant per
 move and the joint path length of the move), a collision penalty that is
 harsher early in the episode than late, a one-off bonus for grasping and lifting
 the cube plus a success bonus, and "ambivalent" progress terms: progress of the
@@ -86,6 +101,8 @@ __all__ = [
     "PandaPickPlaceWallEnv",
     "PandaPickPlaceWallIKEnv",
     "ShapedReward",
+    "JointSmoothness",
+    "SMOOTHNESS_RATE_HZ",
     "ROBOT_BASE",
     "TABLE_TOP",
     "WALL_CENTER",
@@ -198,6 +215,104 @@ class ShapedReward:
 _REWARDS = ("naive", "shaped")
 
 
+# ---------------------------------------------------------------- smoothness
+SMOOTHNESS_SAMPLE_STEPS = 1  # sample the arm's joint positions every physics step ...
+SMOOTHNESS_RATE_HZ = 1.0 / (SMOOTHNESS_SAMPLE_STEPS * TIME_STEP)  # ... i.e. at 240 Hz
+# A second, coarse sampling at the joint env's control rate (every CONTROL_SUBSTEPS physics steps,
+# 20 Hz): it sees the sequence of commanded positions rather than how the position servo follows
+# each step change of its target between two commands.
+SMOOTHNESS_COARSE_STEPS = CONTROL_SUBSTEPS
+
+
+class JointSmoothness:
+    """Smoothness of a joint-space trajectory sampled at a fixed rate (thesis Section 4.3, advantage 2).
+
+    With samples ``q_0 .. q_N`` (joint position vectors) taken every ``dt`` seconds:
+
+    * ``path_length`` = sum_k ||q_k - q_{k-1}||_2 [rad], the length of the curve in joint space;
+    * ``mean_sq_jerk`` = mean over k = 3..N of ||j_k||^2 [rad^2/s^6], with the third backward
+      difference ``j_k = (q_k - 3 q_{k-1} + 3 q_{k-2} - q_{k-3}) / dt^3``; 0 with fewer than 4
+      samples;
+    * ``log_dimensionless_jerk`` = log10(T^5 / L^2 * sum_k ||j_k||^2 dt), T = N dt the duration
+      and L the path length: the integrated squared jerk made free of the movement's duration
+      and amplitude (Hogan and Flash's normalised jerk), so that a short or small movement does
+      not count as smooth merely for being short or small. ``None`` where it is undefined (fewer
+      than 4 samples, or L < 1e-3 rad).
+
+    Higher is jerkier for both jerk measures. Kept as running sums; samples are folded in
+    batches when a value is read (once per env step), which keeps the cost per sample low.
+    """
+
+    MIN_PATH = 1e-3
+
+    def __init__(self, dt: float):
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0, got {dt!r}")
+        self.dt = float(dt)
+        self.reset()
+
+    def reset(self, q=None) -> None:
+        self._tail: np.ndarray | None = None  # the last (up to 3) processed samples
+        self._pending: list = []  # samples not yet folded into the sums (processed in batches: cheap per sample)
+        self.n_samples = 0
+        self._path_length = 0.0
+        self._sum_sq_jerk = 0.0
+        self._n_jerk = 0
+        if q is not None:
+            self.add(q)
+
+    def add(self, q) -> None:
+        self._pending.append(q)
+        self.n_samples += 1
+
+    def _flush(self) -> None:
+        if not self._pending:
+            return
+        new = np.asarray(self._pending, dtype=float)
+        new = new[:, None] if new.ndim == 1 else new
+        self._pending = []
+        n_old = 0 if self._tail is None else len(self._tail)
+        x = new if self._tail is None else np.concatenate([self._tail, new])
+        if len(x) >= 2:
+            self._path_length += float(np.linalg.norm(np.diff(x[max(n_old - 1, 0):], axis=0), axis=1).sum())
+        if len(x) >= 4:
+            start = max(n_old - 3, 0)  # jerks that end at a new sample
+            seg = x[start:]
+            j = (seg[3:] - 3.0 * seg[2:-1] + 3.0 * seg[1:-2] - seg[:-3]) / self.dt**3
+            self._sum_sq_jerk += float(np.einsum("ij,ij->", j, j))
+            self._n_jerk += len(j)
+        self._tail = x[-3:].copy()
+
+    @property
+    def path_length(self) -> float:
+        self._flush()
+        return self._path_length
+
+    @property
+    def duration(self) -> float:
+        return max(self.n_samples - 1, 0) * self.dt
+
+    @property
+    def mean_sq_jerk(self) -> float:
+        self._flush()
+        return self._sum_sq_jerk / self._n_jerk if self._n_jerk else 0.0
+
+    @property
+    def log_dimensionless_jerk(self) -> float | None:
+        self._flush()
+        if self._n_jerk == 0 or self.path_length < self.MIN_PATH or self._sum_sq_jerk <= 0.0:
+            return None
+        T, L = self.duration, self.path_length
+        return float(math.log10(T**5 / L**2 * self._sum_sq_jerk * self.dt))
+
+    def info(self) -> dict:
+        out = {"joint_path_length": self.path_length, "joint_mean_sq_jerk": self.mean_sq_jerk}
+        ldj = self.log_dimensionless_jerk
+        if ldj is not None:  # left out rather than NaN, so that averages over episodes stay defined
+            out["joint_log_dimensionless_jerk"] = ldj
+        return out
+
+
 # ---------------------------------------------------------------- the scene
 class _PandaPickPlaceScene(gym.Env):
     """Scene, bookkeeping, rewards and observations shared by both environments."""
@@ -211,8 +326,14 @@ class _PandaPickPlaceScene(gym.Env):
             raise ValueError(f"unknown reward {reward!r}; accepted: {', '.join(_REWARDS)}")
         if not isinstance(collision_penalty, (int, float)) or not math.isfinite(collision_penalty) or collision_penalty < 0:
             raise ValueError(f"collision_penalty must be a finite number >= 0, got {collision_penalty!r}")
+        if isinstance(shaped, dict):  # e.g. from a YAML config: the fields of ShapedReward
+            fields = set(ShapedReward.__dataclass_fields__)
+            bad = sorted(set(shaped) - fields)
+            if bad:
+                raise ValueError(f"unknown ShapedReward field(s) {bad}; accepted: {', '.join(sorted(fields))}")
+            shaped = ShapedReward(**{k: float(v) for k, v in shaped.items()})
         if shaped is not None and not isinstance(shaped, ShapedReward):
-            raise ValueError(f"shaped must be a ShapedReward, got {type(shaped).__name__}")
+            raise ValueError(f"shaped must be a ShapedReward or a mapping of its fields, got {type(shaped).__name__}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"unknown render_mode {render_mode!r}; accepted: None, rgb_array")
         self.reward_type = reward
@@ -233,6 +354,11 @@ class _PandaPickPlaceScene(gym.Env):
         self._reset_bodies([0.5, -0.2, TABLE_TOP + CUBE_HALF], 0.0)
         self._moves = 0
         self._terminal = True
+        self._smooth = JointSmoothness(SMOOTHNESS_SAMPLE_STEPS * TIME_STEP)
+        self._smooth_coarse = JointSmoothness(SMOOTHNESS_COARSE_STEPS * TIME_STEP)
+        self._n_physics = 0
+        self._cube_lifted = False
+        self._sim_time = 0.0
 
     # -- construction
     def _build_scene(self) -> None:
@@ -352,6 +478,14 @@ class _PandaPickPlaceScene(gym.Env):
         """One physics step; True when it ended in a collision (then ``_collision_with`` names the object)."""
         pybullet.stepSimulation(physicsClientId=self._cid)
         self._sim_time += TIME_STEP
+        self._n_physics += 1
+        fine, coarse = self._n_physics % SMOOTHNESS_SAMPLE_STEPS == 0, self._n_physics % SMOOTHNESS_COARSE_STEPS == 0
+        if fine or coarse:
+            q = [st[0] for st in pybullet.getJointStates(self._robot, ARM_JOINTS, physicsClientId=self._cid)]
+            if fine:
+                self._smooth.add(q)
+            if coarse:
+                self._smooth_coarse.add(q)
         self._collision_with = self._collided()
         return self._collision_with is not None
 
@@ -370,6 +504,10 @@ class _PandaPickPlaceScene(gym.Env):
         self._collision_with = None
         self._terminal = False
         q, _, _ = self._joint_state()
+        self._n_physics = 0
+        self._smooth.reset(q)
+        self._smooth_coarse.reset(q)
+        self._cube_lifted = False
         cube_pos, _ = self._cube_pose()
         self._d_tcp_cube = float(np.linalg.norm(self._tcp_pose(q)[:3, 3] - cube_pos))
         self._d_cube_tray = float(np.linalg.norm(cube_pos - TRAY_CENTER - [0, 0, CUBE_HALF]))
@@ -383,7 +521,10 @@ class _PandaPickPlaceScene(gym.Env):
             "moves": self._moves,
             "sim_time": self._sim_time,
             "cube_position": cube_pos,
+            "cube_lifted": self._cube_lifted,
         }
+        info.update(self._smooth.info())
+        info.update({f"{k}_20hz": v for k, v in self._smooth_coarse.info().items() if k != "joint_path_length"})
         info.update(extra)
         return info
 
@@ -418,6 +559,7 @@ class _PandaPickPlaceScene(gym.Env):
         d_tcp_cube = float(np.linalg.norm(tcp - cube_pos))
         d_cube_tray = float(np.linalg.norm(cube_pos - TRAY_CENTER - [0, 0, CUBE_HALF]))
         held = self._cube_held()
+        self._cube_lifted = self._cube_lifted or bool(held)
         if self.reward_type == "naive":
             # Section 2.1.4.2: r = col - d(p_a, p_o) + I_goal + t,  t = -n (1 - I_goal)
             goal = 1.0 if success else 0.0
@@ -461,11 +603,17 @@ class _PandaPickPlaceScene(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        view = pybullet.computeViewMatrixFromYawPitchRoll([0.45, 0.05, TABLE_TOP], 1.6, 50, -35, 0, 2, physicsClientId=self._cid)
-        proj = pybullet.computeProjectionMatrixFOV(60, 4 / 3, 0.05, 5, physicsClientId=self._cid)
-        _, _, rgba, _, _ = pybullet.getCameraImage(320, 240, view, proj, renderer=pybullet.ER_TINY_RENDERER,
+        return self.camera_image()
+
+    def camera_image(self, width: int = 320, height: int = 240, target=(0.45, 0.05, TABLE_TOP), distance: float = 1.6,
+                     yaw: float = 50.0, pitch: float = -35.0, fov: float = 60.0) -> np.ndarray:
+        """An RGB image (height, width, 3) of the scene from PyBullet's software renderer
+        (``ER_TINY_RENDERER``, which needs no display or GPU); the defaults are what ``render()`` shows."""
+        view = pybullet.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0, 2, physicsClientId=self._cid)
+        proj = pybullet.computeProjectionMatrixFOV(fov, width / height, 0.05, 5, physicsClientId=self._cid)
+        _, _, rgba, _, _ = pybullet.getCameraImage(width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER,
                                                   physicsClientId=self._cid)
-        return np.asarray(rgba, dtype=np.uint8).reshape(240, 320, 4)[:, :, :3]
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
 
 
 class PandaPickPlaceWallEnv(_PandaPickPlaceScene):

@@ -1,0 +1,208 @@
+# Chapter 4: RL-IK (PPO-IK, TD3-IK) against joint-level control on the Panda pick-and-place task
+# over a wall (Figure 2.1), and the "suicidal" naive reward of Section 2.1.4.2.
+#
+# The thesis gives no hyperparameters, step budgets or reward weights for chapter 4 (they are in its
+# reference [93], a master's thesis that is not available here); every value below names its source.
+#
+# Why one experiment per (algorithm, control mode): Figures 4.3 and 4.4 compare the variants at equal
+# wall-clock time, but a profile's budget is in env steps and one step of RL-IK (a whole planned move,
+# ~1000 physics steps) costs ~100x a joint-control step (12 physics steps). Separate experiments let
+# each variant get the number of steps that fills the same wall-clock time.
+chapter: ch4
+title: "RL-IK: reinforcement learning with inverse kinematics on the Panda pick-and-place task (thesis chapter 4)"
+
+envs:
+  # Joint-position control, shaped reward of Section 4.4. The env's ShapedReward charges move_cost per
+  # action; with 400 actions per episode here against 8 in RL-IK the default 0.1 would cost 40 per
+  # episode, more than any crash (5 at most), and would itself teach "suicide". 0.002 = 0.1 * 8 / 400
+  # makes the time cost per episode the same as in RL-IK; every other term telescopes (progress) or is
+  # per episode (bonuses, collision), so the two envs' returns are on the same scale.
+  PandaPickPlaceWall-shaped-v0:
+    label: joint control, shaped reward
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
+    kwargs: {reward: shaped, shaped: {move_cost: 0.002}}
+  # RL-IK (Algorithm 4.1): one action = one TCP target pose reached by the LM iterates, <= 8 moves.
+  PandaPickPlaceWallIK-shaped-v0:
+    label: RL-IK, shaped reward
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: shaped}
+  # RL-IK with the naive reward of Section 2.1.4.2: r = col - d + I_goal - n (1 - I_goal), c = 10.
+  PandaPickPlaceWallIK-naive-v0:
+    label: RL-IK, naive reward
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: naive, collision_penalty: 10.0}
+
+algorithms:
+  ppo:
+    algo: ppo
+    label: PPO
+    source: >-
+      Not in the thesis. Schulman et al. (2017) MuJoCo settings, which are SB3's PPO defaults (as in ch3):
+      2048 steps per rollout, minibatch 64, 10 epochs, lr 3e-4, GAE 0.95, clip 0.2, (64, 64) tanh networks.
+      RL-IK episodes have at most 8 steps, so 2048 steps would be 256 episodes or more and ~5 minutes of
+      simulation per update (2.5 updates in the quick budget): on the IK env a rollout is 128 steps (16 to 128
+      episodes) in minibatches of 32, our choice.
+    hyperparams:
+      n_steps: 2048
+      batch_size: 64
+      n_epochs: 10
+      learning_rate: 3.0e-4
+      gamma: 0.99
+      gae_lambda: 0.95
+      clip_range: 0.2
+      ent_coef: 0.0
+      vf_coef: 0.5
+      max_grad_norm: 0.5
+      policy_kwargs: {net_arch: {pi: [64, 64], vf: [64, 64]}, activation_fn: tanh}
+    env_hyperparams:
+      PandaPickPlaceWallIK-shaped-v0: {n_steps: 128, batch_size: 32}
+      PandaPickPlaceWallIK-naive-v0: {n_steps: 128, batch_size: 32}
+  td3:
+    algo: td3
+    label: TD3
+    source: >-
+      Not in the thesis (which suspects its own TD3 settings were wrong for the task, 4.5). Fujimoto et al.
+      (2018) as in rl-baselines3-zoo's MuJoCo TD3 entries (as in ch3): lr 1e-3, batch 100, net (400, 300),
+      Gaussian exploration noise 0.1, one gradient step per env step; 10000 uniform random start steps on the
+      joint env (25 episodes), 250 on the IK env (30 to 250 episodes; 10000 would exceed the quick budget of 7000).
+    hyperparams:
+      learning_rate: 1.0e-3
+      gamma: 0.99
+      buffer_size: 1000000
+      batch_size: 100
+      tau: 0.005
+      train_freq: 1
+      gradient_steps: 1
+      learning_starts: 10000
+      policy_delay: 2
+      target_policy_noise: 0.2
+      target_noise_clip: 0.5
+      action_noise: {type: normal, sigma: 0.1}
+      policy_kwargs: {net_arch: [400, 300]}
+    env_hyperparams:
+      PandaPickPlaceWallIK-shaped-v0: {learning_starts: 250}
+      PandaPickPlaceWallIK-naive-v0: {learning_starts: 250}
+
+# ---------------------------------------------------------------------------------------------------
+# Budgets.
+#
+# Throughput measured here (2-core x86_64 shared with other work, load average about 3 while measuring;
+# torch 2.13 CPU, one thread per job, two jobs at once as in a 2-worker sweep; learn() only, no
+# evaluation; 60 s each), with the quick profile's hyperparameters:
+#     python -m reproductions.ch4.throughput measure <experiment> --seconds 60 [--set '{"learning_starts": 2000}']
+#   PPO,   joint env:  309 env steps/s
+#   TD3,   joint env:  590 steps/s before learning_starts (uniform random actions), 42 steps/s after
+#   PPO-IK (IK env):   7.2 steps/s (initial policy: wide Gaussian, targets all over the workspace)
+#   TD3-IK (IK env):   8.4 steps/s before learning_starts, 11.5 steps/s after
+# An IK move simulates up to 8 s (1920 physics steps of 1/240 s; a move to where the arm already is costs
+# almost nothing), a joint step 12 physics steps, so the IK rates depend on the policy: a policy that
+# keeps asking for unreachable targets can halve them. Under heavier load (load average 4-5 on the two
+# cores) every rate here was 2-4x lower.
+# Evaluation comes on top: ~5.4 s per 5-episode evaluation on the joint env (2000 deterministic steps),
+# 1-10 s on the IK env (40 moves at most).
+#
+# quick: every job ~12-13 min of wall-clock time (training + 10 evaluations) at the rates above, 3 seeds,
+#   5 experiments: 15 jobs, ~190 CPU-min, ~1.6 h on 2 workers at those rates; ~2 h or more when the
+#   machine is busier or the IK policies slower. Steps per job = measured steps/s x ~750 s of training:
+#   PPO joint 200k, TD3 joint 40k (10k random + 30k at 42/s), PPO-IK 5120 (40 rollouts of 128),
+#   TD3-IK 7000 (250 random), PPO-IK naive 5120 (same budget as PPO-IK shaped, which it is compared with).
+#   The verdicts compare the variants at the shortest run's wall-clock time (the common horizon), so a
+#   rate that differs from the estimate shortens the comparison rather than biasing it.
+#   python -m harness run ch4 --profile quick
+#   python -m reproductions.ch4.throughput estimate --profile quick   (the estimate from the rates below;
+#   `python -m harness run ch4 --profile quick --dry-run` prints a lower figure because harness/estimate.py
+#   does not read estimated_steps_per_s yet and assumes 700 PPO / 100 TD3 steps/s, MuJoCo rates, and
+#   1000-step evaluation episodes at 1500 steps/s)
+# full: 10x the quick steps (~2 h per job at the rates above), 5 seeds as in the thesis ("five runs"),
+#   25 jobs ~ 55 CPU-hours: a cluster (--executor ray) or a long run on a workstation.
+# smoke: one seed, a few steps, for CI: the whole chapter in under a minute.
+#
+# estimated_steps_per_s is the measured rate including evaluation time (steps / (train + eval time)).
+# Info keys summarised at the end of every evaluation episode (see envs/panda/pick_place.py): termination
+# causes and colliding objects become fractions, the rest is averaged over the evaluation's episodes.
+notes:
+  episode_info: &episode_info
+    - termination
+    - is_success
+    - collision_with
+    - cube_lifted
+    - joint_path_length
+    - joint_mean_sq_jerk
+    - joint_log_dimensionless_jerk
+    - joint_mean_sq_jerk_20hz
+    - joint_log_dimensionless_jerk_20hz
+  smoke_joint: &smoke_joint
+    seeds: 1
+    total_timesteps: 256
+    eval_freq: 128
+    n_eval_episodes: 1
+    checkpoint_freq: 128
+    max_episode_steps: 64
+    episode_info: *episode_info
+  smoke_ik: &smoke_ik
+    seeds: 1
+    total_timesteps: 16
+    eval_freq: 8
+    n_eval_episodes: 1
+    checkpoint_freq: 8
+    episode_info: *episode_info
+  quick: &quick
+    seeds: 3
+    n_eval_episodes: 5
+    episode_info: *episode_info
+  full: &full
+    seeds: 5
+    n_eval_episodes: 10
+    episode_info: *episode_info
+
+experiments:
+  ppo_joint:
+    kind: rl
+    description: PPO with joint-position control, shaped reward (Fig 4.3, smoothness)
+    algorithms: [ppo]
+    envs: [PandaPickPlaceWall-shaped-v0]
+    thesis_ids: ["Fig 4.3", "Smoothness"]
+    profiles:
+      smoke: {<<: *smoke_joint, hyperparams: {ppo: {n_steps: 128, batch_size: 64, n_epochs: 2}}}
+      quick: {<<: *quick, total_timesteps: 200000, eval_freq: 20000, checkpoint_freq: 50000, estimated_steps_per_s: {ppo: 270}}
+      full: {<<: *full, total_timesteps: 2000000, eval_freq: 100000, checkpoint_freq: 200000, estimated_steps_per_s: {ppo: 280}}
+  ppo_ik:
+    kind: rl
+    description: PPO-IK (RL-IK), shaped reward (Fig 4.3, smoothness, shaped side of the terminations)
+    algorithms: [ppo]
+    envs: [PandaPickPlaceWallIK-shaped-v0]
+    thesis_ids: ["Fig 4.3", "Smoothness", "Terminations"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
+      quick: {<<: *quick, total_timesteps: 5120, eval_freq: 512, checkpoint_freq: 1024, estimated_steps_per_s: {ppo: 6.5}}
+      full: {<<: *full, total_timesteps: 51200, eval_freq: 2560, checkpoint_freq: 5120, estimated_steps_per_s: {ppo: 7}}
+  td3_joint:
+    kind: rl
+    description: TD3 with joint-position control, shaped reward (Fig 4.4, smoothness)
+    algorithms: [td3]
+    envs: [PandaPickPlaceWall-shaped-v0]
+    thesis_ids: ["Fig 4.4", "Smoothness"]
+    profiles:
+      smoke: {<<: *smoke_joint, hyperparams: {td3: {learning_starts: 128, batch_size: 32}}}
+      quick: {<<: *quick, total_timesteps: 40000, eval_freq: 4000, checkpoint_freq: 20000, estimated_steps_per_s: {td3: 50}}
+      full: {<<: *full, total_timesteps: 400000, eval_freq: 20000, checkpoint_freq: 50000, estimated_steps_per_s: {td3: 42}}
+  td3_ik:
+    kind: rl
+    description: TD3-IK (RL-IK), shaped reward (Fig 4.4, smoothness)
+    algorithms: [td3]
+    envs: [PandaPickPlaceWallIK-shaped-v0]
+    thesis_ids: ["Fig 4.4", "Smoothness"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {td3: {learning_starts: 8, batch_size: 8}}}
+      quick: {<<: *quick, total_timesteps: 7000, eval_freq: 700, checkpoint_freq: 1400, estimated_steps_per_s: {td3: 10}}
+      full: {<<: *full, total_timesteps: 70000, eval_freq: 3500, checkpoint_freq: 7000, estimated_steps_per_s: {td3: 11}}
+  reward_naive:
+    kind: rl
+    description: PPO-IK with the naive reward of Section 2.1.4.2 (terminations; the shaped side is ppo_ik)
+    algorithms: [ppo]
+    envs: [PandaPickPlaceWallIK-naive-v0]
+    thesis_ids: ["Terminations"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
+      quick: {<<: *quick, total_timesteps: 5120, eval_freq: 512, checkpoint_freq: 1024, estimated_steps_per_s: {ppo: 6.5}}
+      full: {<<: *full, total_timesteps: 51200, eval_freq: 2560, checkpoint_freq: 5120, estimated_steps_per_s: {ppo: 7}}

@@ -1,0 +1,126 @@
+"""Figures 4.3 (PPO vs PPO-IK) and 4.4 (TD3 vs TD3-IK): return and success rate of the deterministic
+policy against wall-clock hours (as the thesis plots them) and against env steps.
+
+Each panel shows the mean over seeds (line) and ± 1 std (band); against hours every run is first
+interpolated onto a common time grid that ends at the shortest run, so that the mean is over every
+seed at every point. Against steps the x axis is logarithmic: an RL-IK step is a whole planned move,
+and the variants' step counts differ by about two orders of magnitude (the thesis's reason for
+plotting hours). The dashed line marks the common horizon T at which the verdicts are read.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from harness import plotting
+from harness.records import write_csv_atomic
+from harness.report import Artefact, ReportContext
+from reproductions.ch4 import common
+
+METRICS = (("eval_return_mean", "evaluation return"), ("eval_is_success", "success rate"))
+TITLES = {"Fig 4.3": "PPO and PPO-IK: return and success against wall-clock time and env steps",
+          "Fig 4.4": "TD3 and TD3-IK: return and success against wall-clock time and env steps"}
+
+
+def mean_on_grid(cur: pd.DataFrame, experiment: str, x: str, metric: str, n: int = 60):
+    """(grid, mean, std, n_seeds) of ``metric`` over the runs of ``experiment``, interpolated on ``x``."""
+    sub = cur[(cur["experiment"] == experiment) & cur[metric].notna()] if metric in cur else cur.iloc[0:0]
+    runs = [r.sort_values(x) for _, r in sub.groupby("seed")]
+    if not runs:
+        return None
+    lo = max(float(r[x].min()) for r in runs)
+    hi = min(float(r[x].max()) for r in runs)
+    if hi <= lo:
+        grid = np.array([hi])
+    elif x == "step":
+        grid = np.unique(np.geomspace(lo, hi, n))
+    else:
+        grid = np.linspace(lo, hi, n)
+    ys = np.array([np.interp(grid, r[x].astype(float), r[metric].astype(float)) for r in runs])
+    return grid, ys.mean(axis=0), ys.std(axis=0), len(runs)
+
+
+def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None):
+    for exp in experiments:
+        res = mean_on_grid(cur, exp, x, metric)
+        if res is None:
+            continue
+        grid, m, s, n = res
+        c = common.color(exp)
+        ax.plot(grid, m, color=c, lw=1.5, label=f"{labels[exp]} ({n})", marker="o" if len(grid) == 1 else None)
+        ax.fill_between(grid, m - s, m + s, color=c, alpha=0.2, lw=0)
+    if x == "step":
+        ax.set_xscale("log")
+        ax.set_xlabel("env steps (RL-IK: moves), log scale")
+    else:
+        ax.set_xlabel("wall-clock time [h]")
+        ax.set_xlim(left=0)
+        if T is not None and np.isfinite(T):
+            ax.axvline(T, color="0.5", ls="--", lw=0.8)
+    ax.set_ylabel(ylabel)
+    if metric == "eval_is_success":
+        ax.set_ylim(-0.05, 1.05)
+
+
+def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFrame) -> Artefact:
+    joint_exp, ik_exp = common.FIGURE_PAIRS[fid]
+    exps = [joint_exp, ik_exp]
+    labels = {e: common.experiment_label(ctx, e) for e in exps}
+    budget = common.budget_of(recs, exps)
+    ref = ctx.reference.get(fid) or {}
+    thesis = ref.get("short", "")
+    present = [e for e in exps if not cur.empty and e in set(cur["experiment"])]
+    if not present:
+        return Artefact(fid, TITLES[fid], "not run", thesis=thesis, budget=budget,
+                        verdict=common.NOT_TESTABLE, markdown=f"No records of `{joint_exp}` or `{ik_exp}` at this profile.")
+    import matplotlib.pyplot as plt
+
+    cmp = common.compare_wallclock(cur, joint_exp, ik_exp, (labels[joint_exp], labels[ik_exp]))
+    verdicts = common.verdict_faster(cmp) if fid == "Fig 4.3" else common.verdict_td3(cmp)
+    T = cmp["T_hours"]
+    stem = "fig_4_3" if fid == "Fig 4.3" else "fig_4_4"
+    fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.0), squeeze=False)
+    for i, (metric, ylabel) in enumerate(METRICS):
+        _draw(axes[i, 0], cur, exps, labels, "hours", metric, ylabel, T)
+        _draw(axes[i, 1], cur, exps, labels, "step", metric, ylabel)
+    axes[0, 0].legend(loc="best")
+    plotting.budget_note(axes[1, 1], common.budget_label(ctx.profile, budget))
+    fig.suptitle(f"Figure {fid.split()[1]} ({ctx.profile} profile): mean ± 1 std over seeds; legend: (seeds); dashed: common horizon T",
+                 fontsize=9)
+    files = plotting.save(fig, ctx.figures_dir / stem)
+
+    rows = []
+    for role, exp in (("joint", joint_exp), ("ik", ik_exp)):
+        for seed in sorted(set(cmp["eval_return_mean"][role]) | set(cmp["eval_is_success"][role])):
+            rows.append({"variant": labels[exp], "experiment": exp, "seed": seed, "T_hours": T,
+                         "return_at_T": cmp["eval_return_mean"][role].get(seed), "success_at_T": cmp["eval_is_success"][role].get(seed)})
+    table = ctx.tables_dir / f"{stem}_at_T.csv"
+    if rows:
+        write_csv_atomic(table, rows)
+        files.append(table)
+    incomplete = int((cur[cur["experiment"].isin(exps)].drop_duplicates(["experiment", "seed"])["state"] != "complete").sum())
+    status = "generated" if len(present) == 2 and not incomplete else "partial"
+    md = [f"Deterministic evaluation every `eval_freq` steps ({ctx.profile} profile). Left: against wall-clock time "
+          "(training and evaluation, this machine, two jobs at once); right: against env steps. "
+          f"Values at the common horizon T = {common.fmt(T, 3)} h are the mean of each run's last {common.WINDOW} evaluations "
+          f"up to T; a success rate of {common.SOLVED} counts as solving the task.", ""]
+    md += [f"- {v.line()}" for v in verdicts]
+    if incomplete:
+        md += ["", f"{incomplete} run(s) are incomplete and drawn as far as they got."]
+    if len(present) < 2:
+        md += ["", f"Only `{present[0]}` has records: the comparison needs both `{joint_exp}` and `{ik_exp}`."]
+    md += ["", "Thesis (line " + ", ".join(str(s.get("line")) for s in ref.get("statements", [])) + "): "
+           + " ".join(f"“{s['text'].strip()}”" for s in ref.get("statements", []))]
+    r, s = cmp["eval_return_mean"], cmp["eval_is_success"]
+    ours = (f"at T = {common.fmt(T, 3)} h: success {labels[ik_exp]} {common.fmt(common.mean(s['ik']))} vs {labels[joint_exp]} "
+            f"{common.fmt(common.mean(s['joint']))}; return {common.fmt(common.mean(r['ik']))} vs {common.fmt(common.mean(r['joint']))}")
+    return Artefact(fid, TITLES[fid], status, files=files, thesis=thesis, ours=ours, budget=budget,
+                    verdict="; ".join(f"{v.claim}: {v.verdict}" for v in verdicts), markdown="\n".join(md))
+
+
+def build(ctx: ReportContext) -> list[Artefact]:
+    plotting.style()
+    cur = common.curves(ctx)
+    recs = common.records(ctx)
+    return [build_one(ctx, fid, cur, recs) for fid in common.FIGURE_PAIRS]

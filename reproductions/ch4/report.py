@@ -1,0 +1,49 @@
+"""Chapter 4 report: every figure id of the chapter (and Fig 2.1, which chapter 4 uses), the termination
+causes of Section 2.1.4.2 and the smoothness of Section 4.3, from records only (the renders need no records)."""
+
+from __future__ import annotations
+
+from harness.report import Artefact, ReportContext
+from reproductions.ch4 import fig_2_1_4_1, fig_4_3_4_4, smoothness, termination
+
+NOTES = """
+- **What is reduced or missing.** (1) The thesis gives no numbers for chapter 4: Figures 4.3 and 4.4 are graphs
+  taken from its reference [93] (a master's thesis not available here), so every "thesis" entry above is the
+  text's qualitative claim, and no value of ours can be set beside a thesis value. (2) The thesis's environment,
+  reward weights, hyperparameters and budgets are not published: the scene (`envs/panda/pick_place.py`), the
+  shaped reward's weights and every hyperparameter are ours (`config.yaml` names the source of each). (3) Budget:
+  the thesis plots hours per run; `quick` gives each run about 12-13 minutes and 3 seeds (the thesis: 5 runs),
+  so "converges" and "solves the task" cannot be expected at `quick`; `smoke` runs a few steps and one seed and
+  decides nothing. (4) Figure 4.2 is a generic illustration in the thesis; ours is a stand-in (the Panda's own DH
+  frames). (5) The smoothness and termination analyses have no thesis figure; the thesis states them in words
+  only, and "smoothness" has no measure there, so the measures are ours.
+- **Profiles.** `smoke` checks the pipeline (a few steps per job; its numbers say nothing); `quick` gives every
+  job about 12-13 minutes of wall-clock time on a 2-core machine at the throughput measured in `config.yaml`
+  (3 seeds, ~1.6-2 h for the chapter, more on a busy machine); `full` gives each job 10× the quick steps,
+  5 seeds as in the thesis.
+- **Equal wall-clock time.** One RL-IK step is a whole planned move (about 1000 physics steps), a joint-control
+  step 12 physics steps; each variant is its own experiment so that its step budget fills about the same time.
+  Wall-clock time includes the periodic evaluations (the harness records no split); both variants evaluate
+  about 10 times per run.
+- **Rewards.** Figures 4.3/4.4 and the smoothness use the shaped reward of Section 4.4 (our weights,
+  `envs/panda/pick_place.py: ShapedReward`); in the joint env the per-action time cost is scaled by 8/400 so
+  that an episode costs the same as in RL-IK (with the RL-IK value a crash would be cheaper than living, which
+  would teach the joint agent suicide). The naive reward is the formula of Section 2.1.4.2 with c = 10.
+- **Verdicts** are computed from the records by `reproductions/ch4/common.py`: a run's value at a horizon is
+  the mean of its last 3 evaluations; an ordering counts only when the seeds do not overlap (every seed of one
+  variant beyond every seed of the other); "task-solving" is a success rate of at least 0.5. Anything else is
+  "not testable at this budget". At the quick budget no variant is expected to solve the task: the thesis's
+  runs took hours per run, ours minutes.
+- **Termination causes and smoothness** are `info` values the environments report at the end of every
+  evaluation episode (`episode_info` in the profiles).
+"""
+
+
+def build(ctx: ReportContext) -> list[Artefact]:
+    arts: list[Artefact] = []
+    arts += fig_2_1_4_1.build(ctx)
+    arts += fig_4_3_4_4.build(ctx)
+    arts.append(termination.build(ctx))
+    arts.append(smoothness.build(ctx))
+    order = ["Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", termination.ID, smoothness.ID]
+    return sorted(arts, key=lambda a: order.index(a.id) if a.id in order else len(order))

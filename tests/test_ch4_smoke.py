@@ -1,0 +1,201 @@
+"""Chapter 4: the verdict rules on synthetic curves (fast), and the whole pipeline at the smoke budget (slow)."""
+
+import math
+import subprocess
+
+import pandas as pd
+import pytest
+
+from tests.conftest import ROOT, harness_cmd
+
+from reproductions.ch4 import common as C  # noqa: E402
+
+IDS = ("Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", "Terminations", "Smoothness")
+
+
+def _run(experiment, seed, points, **const):
+    """Curve rows of one run: points = [(step, hours, {metric: value})]."""
+    rows = []
+    for step, hours, vals in points:
+        rows.append({"experiment": experiment, "seed": seed, "step": step, "wall_time_s": hours * 3600.0,
+                     "state": "complete", **const, **vals})
+    return rows
+
+
+def _curves(rows):
+    return C.prepare_curves(pd.DataFrame(rows))
+
+
+def _wallclock_case(ik_success, joint_success, joint_late_success=None, seeds=(0, 1, 2)):
+    """RL-IK runs last 1 h, joint runs 2 h; joint_late_success is the joint success after 1 h."""
+    rows = []
+    for s in seeds:
+        rows += _run("ppo_ik", s, [(k * 100, k * 0.1, {"eval_is_success": ik_success, "eval_return_mean": 5.0 + s * 0.1})
+                                   for k in range(1, 11)])
+        pts = [(k * 10_000, k * 0.1, {"eval_is_success": joint_success, "eval_return_mean": 1.0 + s * 0.1}) for k in range(1, 11)]
+        pts += [(k * 10_000, k * 0.1, {"eval_is_success": joint_late_success if joint_late_success is not None else joint_success,
+                                       "eval_return_mean": 9.0}) for k in range(11, 21)]
+        rows += _run("ppo_joint", s, pts)
+    return _curves(rows)
+
+
+def test_rank_order():
+    assert C.rank_order([1, 2, 3], [4, 5, 6]) == "b>a"
+    assert C.rank_order([4, 5, 6], [1, 2, 3]) == "b<a"
+    assert C.rank_order([1, 5], [4, 6]) == "overlap"
+    assert C.rank_order([1], [4, 6]) == "too few"
+
+
+def test_wallclock_verdicts_read_the_common_horizon():
+    # Joint control only catches up after the RL-IK runs have ended: at the common horizon (1 h) RL-IK leads.
+    cur = _wallclock_case(ik_success=0.8, joint_success=0.0, joint_late_success=1.0)
+    cmp = C.compare_wallclock(cur, "ppo_joint", "ppo_ik", ("PPO", "PPO-IK"))
+    assert cmp["T_hours"] == pytest.approx(1.0)
+    assert cmp["eval_return_mean"]["joint"][0] == pytest.approx(1.0)  # the late 9.0 is past T
+    solves, higher = C.verdict_faster(cmp)
+    assert solves.verdict == C.SUPPORTED and higher.verdict == C.SUPPORTED
+    # the reverse: joint control solves the task by T, RL-IK does not
+    cur = _wallclock_case(ik_success=0.0, joint_success=0.9)
+    solves, _ = C.verdict_faster(C.compare_wallclock(cur, "ppo_joint", "ppo_ik", ("PPO", "PPO-IK")))
+    assert solves.verdict == C.CONTRADICTED
+    # nobody solves anything: the task-solving claim cannot be judged; TD3's "neither solves" holds
+    cur = _wallclock_case(ik_success=0.0, joint_success=0.0)
+    cmp = C.compare_wallclock(cur, "ppo_joint", "ppo_ik", ("TD3", "TD3-IK"))
+    assert C.verdict_faster(cmp)[0].verdict == C.NOT_TESTABLE
+    neither, higher = C.verdict_td3(cmp)
+    assert neither.verdict == C.SUPPORTED and higher.verdict == C.SUPPORTED
+    # one seed each: nothing is decided
+    cur = _wallclock_case(ik_success=0.8, joint_success=0.0, seeds=(0,))
+    assert all(v.verdict == C.NOT_TESTABLE for v in C.verdict_faster(C.compare_wallclock(cur, "ppo_joint", "ppo_ik", ("PPO", "PPO-IK"))))
+
+
+def test_overlapping_seeds_are_not_testable():
+    rows = []
+    for s, (ri, rj) in enumerate([(5.0, 1.0), (0.5, 2.0), (3.0, 2.5)]):
+        rows += _run("ppo_ik", s, [(100, 0.5, {"eval_is_success": 0.0, "eval_return_mean": ri})])
+        rows += _run("ppo_joint", s, [(10_000, 0.5, {"eval_is_success": 0.0, "eval_return_mean": rj})])
+    cmp = C.compare_wallclock(_curves(rows), "ppo_joint", "ppo_ik", ("PPO", "PPO-IK"))
+    assert cmp["eval_return_mean"]["order"] == "overlap"
+    assert C.verdict_faster(cmp)[1].verdict == C.NOT_TESTABLE
+
+
+def _termination_case(naive_final, shaped_final, naive_with, seeds=(0, 1, 2)):
+    rows = []
+    start = {"eval_termination=move_limit": 1.0, "eval_collision_with=None": 1.0, "eval_return_mean": -38.0, "eval_ep_len_mean": 8.0}
+    for s in seeds:
+        end = {"eval_termination=collision": naive_final, "eval_termination=move_limit": 1.0 - naive_final,
+               "eval_return_mean": -12.0, "eval_ep_len_mean": 1.5, "eval_collision_with=None": 1.0 - naive_final}
+        end.update({f"eval_collision_with={k}": v * naive_final for k, v in naive_with.items()})
+        rows += _run("reward_naive", s, [(k * 100, k * 0.01, start if k <= 3 else end) for k in range(1, 11)])
+        shaped = {"eval_termination=collision": shaped_final, "eval_termination=move_limit": 1.0 - shaped_final,
+                  "eval_return_mean": 1.0, "eval_ep_len_mean": 7.0}
+        rows += _run("ppo_ik", s, [(k * 100, k * 0.01, shaped) for k in range(1, 11)])
+    return _curves(rows)
+
+
+def test_termination_verdicts():
+    cur = _termination_case(0.9, 0.1, {"wall": 0.8, "table": 0.2})
+    suicide, wall = C.verdict_terminations(cur)
+    assert suicide.verdict == C.SUPPORTED, suicide.evidence
+    assert suicide.numbers["naive_first"][0] == pytest.approx(0.0)  # it was learnt, not there from the start
+    assert wall.verdict == C.SUPPORTED and wall.numbers["wall"] == pytest.approx(0.8)
+    # the naive agent crashes, but into the table
+    _, wall = C.verdict_terminations(_termination_case(0.9, 0.1, {"wall": 0.1, "table": 0.9}))
+    assert wall.verdict == C.CONTRADICTED
+    # the naive agent learnt (its return rose) and still ends early no more often than the shaped one
+    suicide, _ = C.verdict_terminations(_termination_case(0.1, 0.2, {"wall": 1.0}))
+    assert suicide.verdict == C.CONTRADICTED
+    # a missing cause column means that cause did not occur (0), not an unknown value
+    assert cur["early_end_rate"].notna().all()
+
+
+def test_smoothness_verdict_and_disagreeing_rates():
+    rows = []
+    for s in range(3):
+        rows += _run("ppo_ik", s, [(100, 0.1, {"eval_joint_log_dimensionless_jerk": 8.0 + 0.1 * s,
+                                               "eval_joint_log_dimensionless_jerk_20hz": 6.0 + 0.1 * s})])
+        rows += _run("ppo_joint", s, [(10_000, 0.1, {"eval_joint_log_dimensionless_jerk": 11.0 + 0.1 * s,
+                                                     "eval_joint_log_dimensionless_jerk_20hz": 5.0 + 0.1 * s})])
+    v = C.verdict_smoothness(_curves(rows), "ppo_joint", "ppo_ik", ("PPO", "PPO-IK"))
+    assert v.verdict == C.SUPPORTED
+    assert "disagree" in v.evidence and v.numbers["order_20hz"] == "b>a"
+
+
+def test_values_at_averages_the_last_window_before_the_horizon():
+    cur = _curves(_run("x", 0, [(k, k * 0.1, {"m": float(k)}) for k in range(1, 11)]))
+    assert C.values_at(cur, "x", "m", hours=0.5)[0] == pytest.approx((3 + 4 + 5) / 3)
+    assert C.values_at(cur, "x", "m")[0] == pytest.approx(9.0)
+    assert C.values_at(cur, "x", "m", hours=0.05) == {}
+    assert math.isnan(C.mean({}))
+
+
+def test_budget_of_names_steps_seeds_and_time():
+    recs = pd.DataFrame([
+        {"experiment": "ppo_joint", "state": "complete", "total_timesteps": 200_000, "seed": s, "wall_time_s": 720.0} for s in (0, 1)
+    ] + [{"experiment": "ppo_ik", "state": "complete", "total_timesteps": 5120, "seed": s, "wall_time_s": 780.0} for s in (0, 1)]
+      + [{"experiment": "ppo_ik", "state": "failed", "total_timesteps": 5120, "seed": 2, "wall_time_s": 5.0}])
+    text = C.budget_of(recs, ["ppo_joint", "ppo_ik"])
+    assert text == "ppo_joint 200k steps, ppo_ik 5120 steps; 2 seed(s); 0.21 h per run"
+    short = recs.assign(wall_time_s=30.0)
+    assert C.budget_of(short, ["ppo_ik"]).endswith("0.5 min per run")
+    assert C.budget_of(recs.iloc[0:0], ["ppo_ik"]) == "—"
+    assert max(len(line) for line in C.budget_label("quick", text, 30).splitlines()) <= 30
+
+
+def test_profiles_are_sized_and_estimated():
+    from harness.config import load_chapter, resolve_jobs
+    from reproductions.ch4 import throughput
+
+    cfg = load_chapter("ch4")
+    for name, exp in cfg["experiments"].items():
+        quick, full = (resolve_jobs(cfg, name, p)[0].config for p in ("quick", "full"))
+        assert full["total_timesteps"] > quick["total_timesteps"], name
+        # the first and the last WINDOW evaluations (terminations: what was learnt) must not overlap
+        assert quick["total_timesteps"] // quick["eval_freq"] >= 2 * C.WINDOW, name
+        assert len(resolve_jobs(cfg, name, "full")) >= len(resolve_jobs(cfg, name, "quick")) >= 3, name
+    wall, cpu, per_job = throughput.estimate("quick", workers=2)
+    assert len(per_job) == 15 and cpu >= wall
+    assert 1.0 <= wall / 3600.0 <= 2.5, f"quick profile estimated at {wall / 3600:.2f} h on 2 workers"
+    # the variants compared at equal wall-clock time get about the same time per run
+    secs = {label.split("/")[1].split()[0]: s for label, s in per_job}
+    for joint, ik in (*C.FIGURE_PAIRS.values(), C.REWARD_PAIR):
+        assert 0.7 <= secs[ik] / secs[joint] <= 1.4, (joint, ik, secs)
+
+
+@pytest.mark.parametrize("argv, named", [
+    (["measure", "nope"], "'nope'"),
+    (["measure", "ppo_ik", "--seconds", "0"], "--seconds must be > 0, got 0.0"),
+    (["measure", "ppo_ik", "--set", "[1]"], "'[1]'"),
+    (["estimate", "--profile", "fast"], "'fast'"),
+    (["estimate", "--workers", "0"], "got 0"),
+])
+def test_throughput_bad_input_is_one_line_naming_the_value(argv, named, capsys):
+    from reproductions.ch4 import throughput
+
+    assert throughput.main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert named in err and len(err.splitlines()) == 1, err
+
+
+@pytest.mark.slow
+def test_reproduce_ch4_smoke(tmp_path):
+    p = subprocess.run(harness_cmd("run", "ch4", "--profile", "smoke", "--results", str(tmp_path), "--no-progress"),
+                       capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    assert "failed 0" in p.stdout
+    out = tmp_path / "smoke" / "ch4"
+    report = (out / "REPORT.md").read_text()
+    assert "SMOKE budget" in report and "What is reduced or missing" in report
+    table = report.split("## Tables and figures of the chapter")[1].split("###")[0]
+    statuses = {cells[0][2:]: cells[2] for cells in (row.split(" | ") for row in table.splitlines()) if len(cells) > 3}
+    for fid in IDS:
+        assert f"| {fid} |" in report, fid
+        assert statuses[fid] in ("generated", "partial"), (fid, statuses)
+    for stem in ("fig_2_1", "fig_4_1", "fig_4_2", "fig_4_3", "fig_4_4", "terminations", "smoothness"):
+        assert (out / "figures" / f"{stem}.png").stat().st_size > 10_000, stem
+        assert (out / "figures" / f"{stem}.pdf").exists(), stem
+    for table in ("terminations.csv", "smoothness.csv", "fig_4_3_at_T.csv", "fig_4_4_at_T.csv"):
+        assert (out / "tables" / table).exists(), table
+    # the termination causes and smoothness reached the curves
+    curve = next((out / "ppo_ik").glob("*/curve.csv")).read_text().splitlines()[0]
+    assert "eval_termination=" in curve and "eval_joint_log_dimensionless_jerk" in curve and "eval_is_success" in curve
