@@ -217,7 +217,10 @@ def cramer_gaussian_grid(
     (F_a - F_b)². Outside the span the integrand is below Φ(-15)² ≈ 1e-101. The grid itself
     carries no gradient; with 31 points its spacing is about σ when the two distributions
     overlap, and the relative error grows when their means are many σ apart (the step from 0 to 1
-    of each CDF then falls between a few grid points).
+    of each CDF then falls between a few grid points). The other plausible reading, 31 nodes of a
+    Gauss(-Hermite or -Legendre) quadrature rule, is a more accurate rule for the same integral; both
+    readings approximate the value that :func:`cramer_gaussian` gives exactly, which is why the
+    closed form is the default and the grid an ablation (``CDSAC(cramer="grid")``).
 
     :param mu_a: mean of the first distribution (the prediction Q)
     :param sigma_a: standard deviation of the first distribution, >= 0
