@@ -394,6 +394,8 @@ def resolve_jobs(chapter_cfg: dict[str, Any], experiment: str, profile: str) -> 
             rates = dict(budget.get("estimated_steps_per_s") or {})
             for seed in seeds_of(budget):
                 jobs.append(Job(chapter, experiment, exp.get("kind", "rl"), algo_name, env_id, seed, profile, resolved, rates))
+    # Seed-major order (stable): a sweep cut short leaves every algorithm and task with the same seeds done.
+    jobs.sort(key=lambda j: j.seed)
     return jobs
 
 
