@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from harness.report import Artefact, ReportContext
 from pathlib import Path
 
-from reproductions.ch3 import (ablations, fig_3_1_3_2, fig_3_3, fig_3_4, fig_3_5, gmm, overestimation_fig, psi,
+from harness.report import Artefact, ReportContext
+
+from reproductions.ch3 import (ablations, claims, fig_3_1_3_2, fig_3_3, fig_3_4, fig_3_5, gmm, overestimation_fig, psi,
                               rliable_aggregate,
                               tab_3_1_3_2, tab_3_3)
 
@@ -79,4 +80,5 @@ def build(ctx: ReportContext) -> list[Artefact]:
     arts.append(ablations.build(ctx))
     arts.append(overestimation_fig.build(ctx))
     arts.append(psi.build(ctx))
+    arts.append(claims.build(ctx))
     return arts
