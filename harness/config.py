@@ -147,7 +147,9 @@ class Job:
 
 
 def config_hash(config: dict[str, Any]) -> str:
-    blob = json.dumps(config, sort_keys=True, separators=(",", ":"), default=str)
+    # A time estimate is not part of a job's identity: revising it must not orphan records.
+    ident = {k: v for k, v in config.items() if k != "estimated_seconds"}
+    blob = json.dumps(ident, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:8]
 
 
@@ -309,6 +311,10 @@ def _check_task_params(spec: dict[str, Any], params: dict[str, Any], where: str)
         for key in params:
             if key not in accepted:
                 raise unknown(f"param of {where}:", key, accepted)
+        try:  # the values too (the dataclass's own checks), so that bad input is an error now, not a failed job
+            cls(**params)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"{where}: {exc}") from None
 
 
 def _validate_task_profile(where: str, budget: dict[str, Any], exp: dict[str, Any], algos: dict[str, Any]) -> None:
@@ -321,7 +327,8 @@ def _validate_task_profile(where: str, budget: dict[str, Any], exp: dict[str, An
     for name, params in (budget.get("params") or {}).items():
         if name not in exp.get("algorithms", []):
             raise unknown(f"method in params of profile {where}:", name, exp.get("algorithms", []))
-        _check_task_params(algos[name], params or {}, where=f"profile {where}, method {name!r}")
+        merged = {**(algos[name].get("params") or {}), **(params or {})}
+        _check_task_params(algos[name], merged, where=f"profile {where}, method {name!r}")
     est = budget.get("estimated_seconds")
     if est is not None and (isinstance(est, bool) or not isinstance(est, (int, float)) or est <= 0):
         raise ConfigError(f"profile {where}: estimated_seconds must be a positive number, got {est!r}")
