@@ -6,6 +6,11 @@ The instance is synthetic: learner outputs tanh(z + 0.6 y) with z standard norma
 learners correlated with the labels, nu = 0.2 (Table 6.8). Times are wall-clock seconds of one
 ``solve_master`` call (model building included), median over the repeats. The goal is a
 master solve below 0.5 s.
+
+It then times one DDA refinement iteration (Algorithm 6.3) at the thesis's size, unless
+``--no-refinement``: fit one Table 6.9 refinement learner (8 epochs) on the active set of nu |T|
+synthetic 3x32x32 images, predict all |T| training and 2,000 validation images, and re-solve the
+master problem with the new column (HiGHS), one torch thread.
 """
 
 from __future__ import annotations
@@ -44,6 +49,33 @@ def make_instance(n_points: int, n_learners: int, seed: int):
     return H, y
 
 
+def time_refinement_iteration(H: np.ndarray, y: np.ndarray, nu: float, n_val: int = 2000, seed: int = 0) -> dict:
+    """Seconds of one refinement iteration (fit on R, predict T and the validation set, re-solve)."""
+    import time
+
+    import torch
+
+    from agents.ensembles.learners import TABLE_6_9_REFINEMENT, fit_base_learner
+
+    torch.set_num_threads(1)
+    rng = np.random.default_rng(seed)
+    # images whose mean brightness carries the label weakly, so the learner has something to fit
+    x = (rng.normal(size=(len(y), 3, 32, 32)) + 0.3 * y[:, None, None, None]).astype(np.float32)
+    x_val = rng.normal(size=(n_val, 3, 32, 32)).astype(np.float32)
+    master = solve_master(H, y, nu, "highs")
+    R = active_set(master)
+    t0 = time.perf_counter()
+    h = fit_base_learner(x[R], y[R], TABLE_6_9_REFINEMENT, seed=seed)
+    t1 = time.perf_counter()
+    col = h.predict(x)
+    h.predict(x_val)
+    t2 = time.perf_counter()
+    res = solve_master(np.column_stack([H, col]), y, nu, "highs")
+    t3 = time.perf_counter()
+    return dict(fit_points=int(R.size), epochs=TABLE_6_9_REFINEMENT.epochs, fit_s=t1 - t0, predict_s=t2 - t1,
+                master_s=t3 - t2, total_s=t3 - t0, n_val=n_val, objective_after=res.objective)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
@@ -52,7 +84,11 @@ def main(argv=None) -> int:
     ap.add_argument("--nu", type=float, default=0.2)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-refinement", action="store_true", help="skip timing one DDA refinement iteration")
     args = ap.parse_args(argv)
+    if args.points < 2 or args.learners < 1 or args.repeats < 1 or not 0 < args.nu <= 1:
+        ap.error(f"need --points >= 2, --learners >= 1, --repeats >= 1 and 0 < --nu <= 1; got "
+                 f"{args.points}, {args.learners}, {args.repeats}, {args.nu}")
 
     H, y = make_instance(args.points, args.learners, args.seed)
     solve_master(H[:200], y[:200], args.nu, "highs")  # import/initialise both solvers once
@@ -101,6 +137,14 @@ def main(argv=None) -> int:
         print(f"goal: {solver} (default configuration) master solve {default['median_s']:.3f} s "
               f"{'<' if goals[solver] else '>='} {GOAL_S} s: {'met' if goals[solver] else 'NOT met'}")
 
+    refinement = None
+    if not args.no_refinement:
+        refinement = time_refinement_iteration(H, y, args.nu, seed=args.seed)
+        print(f"one DDA refinement iteration (Table 6.9 learner, {refinement['epochs']} epochs on |R| = "
+              f"{refinement['fit_points']}, predict {args.points} + {refinement['n_val']} images, HiGHS re-solve): "
+              f"{refinement['total_s']:.1f} s (fit {refinement['fit_s']:.1f}, predict {refinement['predict_s']:.1f}, "
+              f"master {refinement['master_s']:.2f})")
+
     if args.out is not None:
         from importlib.metadata import version
 
@@ -116,6 +160,7 @@ def main(argv=None) -> int:
             goal_s=GOAL_S,
             goal_met=goals,
             rows=rows,
+            refinement_iteration=refinement,
             environment=dict(
                 python=platform.python_version(),
                 machine=platform.machine(),

@@ -194,3 +194,20 @@ def test_dda_generation_stop_rule_and_pricing_stop(digits_pair):
     assert res.stop_reason.startswith("(6.13)")
     with pytest.raises(ValueError, match="variant must be one of"):
         DDAConfig(variant="XL")
+
+
+def test_dda_fixed_generation_and_refinement_on_all_data(digits_pair):
+    p = digits_pair
+    res = dda(p.x_train, p.y_train, _config(generation_stop="fixed", max_generation_iters=2, refinement_iters=2,
+                                            refine_on="all"), p.x_val, p.y_val)
+    gen = [r for r in res.history if r.phase == "generation"]
+    ref = [r for r in res.history if r.phase == "refinement"]
+    assert len(gen) == 2  # "fixed" ignores line 11
+    assert len(ref) == 2 and all(r.fit_points == p.n_train for r in ref)
+    assert all(r.learner_misclassified_val is not None and r.beta is not None for r in ref)
+    res_active = dda(p.x_train, p.y_train, _config(refinement_iters=1), p.x_val, p.y_val)
+    r = [r for r in res_active.history if r.phase == "refinement"][0]
+    assert r.fit_points < p.n_train  # the active set R only
+    for bad in ({"refine_on": "some"}, {"generation_stop": "never"}):
+        with pytest.raises(ValueError, match=repr(next(iter(bad.values())))):
+            DDAConfig(**bad)

@@ -5,11 +5,14 @@ Phases of Algorithm 6.1:
 * initial: fit one base learner on the whole training set T (SOLVEINITIAL);
 * generation (optional): fit learners on error-based bootstrap samples of T (Algorithm 6.2),
   solve the master problem after each, stop once the active sets of two consecutive
-  iterations overlap: |R cap R_prev| > sigma |R| (line 11);
+  iterations overlap: |R cap R_prev| > sigma |R| (line 11) -- ``generation_stop="relative"`` --
+  or after exactly ``max_generation_iters`` iterations (``"fixed"``, Table 6.1's "Fix 5");
 * refinement: fit learners on the active points R = {j : u_j > tol * lam} (6.9) only, with the
   nonlinear loss (6.11) (variant NL) or the linear pricing loss (6.10) weighted by u (variant
   LL), re-solve the master problem (Algorithm 6.3), stop after a fixed number of iterations or
   when the new learner cannot improve the ensemble (6.13).
+  ``refine_on="all"`` fits them on all of T instead (the "all training data" comparison; for
+  LL the u-weighted loss is zero outside R, so only NL changes).
 
 Every iteration appends an :class:`IterationRecord` with the metrics plotted in Figures 6.3/6.4.
 """
@@ -32,6 +35,8 @@ from agents.ensembles.learners import (
 from agents.ensembles.master import DEFAULT_ACTIVE_TOL, MasterSolution, active_set, solve_master
 
 VARIANTS = ("NL", "LL")
+GENERATION_STOPS = ("relative", "fixed")
+REFINE_ON = ("active", "all")
 
 
 # ------------------------------------------------------------------------------- building blocks
@@ -103,9 +108,13 @@ class DDAConfig:
     sigma: float = 0.2
     variant: str = "NL"
     use_generation_phase: bool = True
+    generation_stop: str = "relative"  # line 11 of Algorithm 6.1, or "fixed": max_generation_iters
     max_generation_iters: int = 5
     refinement_iters: int = 10
     stop_eps: float | None = None  # epsilon of (6.13); None: run all refinement_iters
+    # "active": fit refinement learners on R (6.9), as DDA does; "all": on all of T (LL: weighted
+    # by u over T), the "all training data" comparison
+    refine_on: str = "active"
     initial: LearnerConfig = TABLE_6_9_GENERATION
     generation: LearnerConfig = TABLE_6_9_GENERATION
     refinement: LearnerConfig = TABLE_6_9_REFINEMENT
@@ -117,6 +126,10 @@ class DDAConfig:
     def __post_init__(self):
         if self.variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}; got {self.variant!r}")
+        if self.refine_on not in REFINE_ON:
+            raise ValueError(f"refine_on must be one of {REFINE_ON}; got {self.refine_on!r}")
+        if self.generation_stop not in GENERATION_STOPS:
+            raise ValueError(f"generation_stop must be one of {GENERATION_STOPS}; got {self.generation_stop!r}")
         if not 0.0 < self.nu <= 1.0:
             raise ValueError(f"nu must lie in (0, 1]; got {self.nu!r}")
         if not 0.0 <= self.sigma <= 1.0:
@@ -135,7 +148,9 @@ class IterationRecord:
     misclassified_train: int
     misclassified_val: int | None
     learner_misclassified_train: int  # of the learner added in this iteration, on T
+    learner_misclassified_val: int | None  # of the same learner on the validation set
     master_objective: float | None
+    beta: float | None  # dual value of (6.6) as the solver reports it
     alpha: list[float]
     active_set_size: int | None
     active_overlap: int | None  # |R cap R_prev| (generation phase)
@@ -224,7 +239,9 @@ def dda(
             misclassified_train=int(misclassified(ensemble_scores(H, alpha), y_train).sum()),
             misclassified_val=int(misclassified(ensemble_scores(Hv, alpha), y_val).sum()) if have_val else None,
             learner_misclassified_train=int(misclassified(cols_train[-1], y_train).sum()),
+            learner_misclassified_val=int(misclassified(cols_val[-1], y_val).sum()) if have_val else None,
             master_objective=None if master is None else master.objective,
+            beta=None if master is None else float(master.beta),
             alpha=alpha.tolist(),
             active_set_size=None if R is None else int(R.size),
             active_overlap=overlap,
@@ -260,7 +277,7 @@ def dda(
             R = active_set(master, config.active_tol)
             overlap = int(np.intersect1d(R, R_prev).size)
             record("generation", it, master, R, overlap, None, S.size, master.solve_time)
-            if overlap > config.sigma * R.size:  # line 11
+            if config.generation_stop == "relative" and overlap > config.sigma * R.size:  # line 11
                 break
 
     if master is None:
@@ -268,8 +285,9 @@ def dda(
     refine_cfg = config.refinement_learner()
     for it in range(1, config.refinement_iters + 1):  # lines 12-17
         R = active_set(master, config.active_tol)
-        weight = master.u[R] if config.variant == "LL" else None
-        h = fit(x_train[R], y_train[R], refine_cfg, sample_weight=weight, seed=next_seed())
+        fit_idx = R if config.refine_on == "active" else np.arange(len(y_train))
+        weight = master.u[fit_idx] if config.variant == "LL" else None
+        h = fit(x_train[fit_idx], y_train[fit_idx], refine_cfg, sample_weight=weight, seed=next_seed())
         h_train = h.predict(x_train)
         edge = float(np.dot(master.u * y_train, h_train))
         if config.stop_eps is not None and edge <= master.beta + config.stop_eps:  # (6.13)
@@ -277,7 +295,7 @@ def dda(
             break
         add(h, h_train)
         master = solve_and_update()
-        record("refinement", it, master, active_set(master, config.active_tol), None, edge, R.size,
+        record("refinement", it, master, active_set(master, config.active_tol), None, edge, fit_idx.size,
                master.solve_time)
 
     return DDAResult(

@@ -14,6 +14,7 @@ from envs.datasets.binary import (
     BinaryPair,
     binary_pair,
     cifar10_pair,
+    load_binary_problem,
     load_dataset,
 )
 from envs.datasets.cifar10 import (
@@ -46,7 +47,7 @@ __all__ = [
     "CIFAR10_PAIR_SIZES", "CIFAR10_SHA256", "CIFAR10_URL", "DATASETS", "DATA_DIR_ENV",
     "DatasetNotFoundError", "ImageDataset", "SOURCE_BATCHES", "SOURCE_JPEG", "binary_pair",
     "cifar10_pair", "download_cifar10", "list_classes", "load_cifar10", "load_dataset",
-    "load_digits_dataset", "load_fashion_mnist", "load_mnist", "read_cifar10_batches",
+    "load_binary_problem", "load_digits_dataset", "load_fashion_mnist", "load_mnist", "read_cifar10_batches",
     "read_idx", "read_idx_folder", "read_image_folder", "resolve_cache_dir", "resolve_data_dir",
     "verify_checksum", "write_cifar10_batch", "write_idx",
 ]

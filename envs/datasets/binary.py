@@ -128,3 +128,63 @@ def cifar10_pair(difficulty: str = "easy", n_train: int | None = CIFAR10_PAIR_SI
         raise ValueError(f"difficulty must be one of {sorted(CIFAR10_PAIRS)}; got {difficulty!r}")
     pos, neg = CIFAR10_PAIRS[difficulty]
     return binary_pair("cifar10", pos, neg, n_train, n_val, seed, data_dir=data_dir, cache_dir=cache_dir)
+
+
+def load_binary_problem(spec: dict, n_train: int | None = None, n_val: int | None = None, seed: int = 0, *,
+                        data_dir: os.PathLike | str | None = None,
+                        cache_dir: os.PathLike | str | bool | None = None) -> tuple[BinaryPair, dict]:
+    """A binary problem described by a config mapping, with stand-ins for missing data sets.
+
+    ``spec`` is either one data set, ``{dataset: "cifar10", classes: [3, 8], n_train: 10000,
+    n_val: 2000}``, or an ordered list of them under ``candidates`` (each with its own
+    ``dataset`` and ``classes``, the list's ``n_train``/``n_val`` shared): the first one found
+    is used, so that e.g. MNIST falls back to Fashion-MNIST and then to scikit-learn's digits.
+    ``n_train``/``n_val`` arguments override the spec's; None means every image of the two
+    classes. For a stand-in (any candidate but the first) the sizes are capped at what it has.
+
+    Returns the pair and what was used: ``{"dataset", "classes", "source", "wanted",
+    "stand_in", "tried", "n_train", "n_val"}``; ``source`` names the copy (e.g.
+    "CIFAR-10 (JPEG copy)") and ``tried`` the data sets that were missing, with their errors.
+
+    Raises:
+        DatasetNotFoundError: if no candidate is found (the last candidate's error).
+        ValueError: for a malformed spec.
+    """
+    from envs.datasets.common import DatasetNotFoundError
+
+    if not isinstance(spec, dict):
+        raise ValueError(f"a binary problem spec must be a mapping; got {type(spec).__name__}")
+    candidates = spec.get("candidates")
+    if candidates is None:
+        candidates = [{k: spec[k] for k in ("dataset", "classes") if k in spec}]
+    if not isinstance(candidates, list) or not candidates:
+        raise ValueError(f"candidates must be a non-empty list of {{dataset, classes}}; got {candidates!r}")
+    want_train = spec.get("n_train") if n_train is None else n_train
+    want_val = spec.get("n_val") if n_val is None else n_val
+    tried: list[str] = []
+    last_error: Exception | None = None
+    for i, cand in enumerate(candidates):
+        if not isinstance(cand, dict) or "dataset" not in cand or len(cand.get("classes") or []) != 2:
+            raise ValueError(f"candidate {i} must be {{dataset: name, classes: [pos, neg]}}; got {cand!r}")
+        name, (pos, neg) = cand["dataset"], cand["classes"]
+        key = name.lower().replace("_", "-")
+        try:
+            classes = (pos, neg) if key in ("cifar10", "cifar-10") else None
+            ds = load_dataset(name, data_dir, classes=classes, cache_dir=cache_dir)
+        except DatasetNotFoundError as exc:
+            tried.append(f"{name}: {str(exc).splitlines()[0]}")
+            last_error = exc
+            continue
+        nt, nv = want_train, want_val
+        if i > 0:  # a stand-in: take at most what it has
+            p_, n_ = ds.class_index(pos), ds.class_index(neg)
+            have_tr = int(np.isin(ds.y_train, (p_, n_)).sum())
+            have_va = int(np.isin(ds.y_test, (p_, n_)).sum())
+            nt = None if nt is None or nt >= have_tr else nt
+            nv = None if nv is None or nv >= have_va else nv
+        pair = binary_pair(ds, pos, neg, nt, nv, seed)
+        info = {"dataset": name, "classes": [pos, neg], "class_names": list(pair.class_names),
+                "source": pair.source, "wanted": candidates[0]["dataset"], "stand_in": i > 0,
+                "tried": tried, "n_train": pair.n_train, "n_val": pair.n_val}
+        return pair, info
+    raise last_error  # type: ignore[misc]

@@ -1,0 +1,137 @@
+"""Figures 6.3 (Experiment A) and 6.4 (Experiment B): per iteration of DDA with 30 fixed
+refinement iterations, NL (left) and LL (right): (a, b) misclassified share of the training and
+validation sets, (c, d) the master objective (6.5) over the refinement iterations, (e, f) the
+average diversity (6.12) on the training set. Lines are the mean over runs, bands the range.
+
+The thesis's text puts Figure 6.3 on Experiment A (line 2953) and its caption on Experiment B;
+we follow the text. Its Figure 6.3 shows the runs of Table 6.3 (stopping criterion); here both
+figures use the 30-iteration runs of experiment ``refine30`` so that the curves have a length
+to read a trend from.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from harness import plotting
+from harness.report import Artefact, ReportContext
+from reproductions.ch6 import common, verdicts
+
+EXP = "refine30"
+FIGS = {"Fig 6.3": common.EASY, "Fig 6.4": common.HARD}
+VARIANT = {"dda_nl_30": "NL", "dda_ll_30": "LL"}
+
+
+def iteration_table(cur: pd.DataFrame) -> pd.DataFrame:
+    """Curves with a running iteration index ``k`` (0 = initial learner) and error rates in %."""
+    if cur.empty:
+        return cur
+    c = cur.copy()
+    for col in ("n_learners", "misclassified_train", "misclassified_val", "master_objective", "diversity_train",
+                "diversity_val", "iteration"):
+        if col in c:
+            c[col] = pd.to_numeric(c[col], errors="coerce")
+    c["variant"] = c["algorithm"].map(VARIANT)
+    c["k"] = c.groupby(["algorithm", "env", "seed"]).cumcount()
+    c["run"] = c["algorithm"] + "/" + c["env"] + "/" + c["seed"].astype(str)
+    return c
+
+
+def _band(ax, c: pd.DataFrame, x: str, y: str, color: str, label: str, scale: pd.Series | float = 1.0):
+    d = c.assign(_v=c[y] * scale).dropna(subset=["_v"])
+    if d.empty:
+        return
+    g = d.groupby(x)["_v"]
+    m, lo, hi = g.mean(), g.min(), g.max()
+    ax.plot(m.index, m.values, "-o", ms=2.5, color=color, label=label)
+    ax.fill_between(m.index, lo.values, hi.values, color=color, alpha=0.2, lw=0)
+
+
+def _plot(ctx: ReportContext, fid: str, c: pd.DataFrame, budget: str, data: str) -> list:
+    import matplotlib.pyplot as plt
+
+    plotting.style()
+    fig, axes = plt.subplots(3, 2, figsize=(9, 8), sharex="col")
+    for j, var in enumerate(("NL", "LL")):
+        d = c[c["variant"] == var]
+        ax = axes[0, j]
+        if not d.empty:
+            _band(ax, d, "k", "misclassified_train", "#1f77b4", "train", 100.0 / d["n_train"])
+            _band(ax, d, "k", "misclassified_val", "#d62728", "validation", 100.0 / d["n_val"])
+        ax.set_ylabel("misclassified (%)")
+        ax.set_title(f"({'ab'[j]}) misclassification, {var} variant")
+        ax.legend()
+        r = d[d["phase"] == "refinement"] if not d.empty else d
+        if not r.empty:  # where the refinement phase starts (first run's)
+            for a in axes[:, j]:
+                a.axvline(r.groupby("run")["k"].min().min() - 0.5, color="0.6", ls=":", lw=1)
+        ax = axes[1, j]
+        if not r.empty:
+            _band(ax, r, "k", "master_objective", "#2ca02c", "master objective (6.5)")
+        ax.set_ylabel("objective ρ − λΣξ")
+        ax.set_title(f"({'cd'[j]}) master objective, refinement, {var}")
+        ax = axes[2, j]
+        if not d.empty:
+            _band(ax, d, "k", "diversity_train", "#9467bd", "train")
+            _band(ax, d, "k", "diversity_val", "#8c564b", "validation")
+        ax.set_ylabel("average diversity (6.12)")
+        ax.set_xlabel("iteration (learners added; 0 = initial)")
+        ax.set_title(f"({'ef'[j]}) average diversity, {var}")
+        ax.legend()
+    fig.suptitle(f"{fid}: {data}", fontsize=9)
+    plotting.budget_note(axes[2, 1], f"{ctx.profile}: {budget}")
+    return plotting.save(fig, ctx.figures_dir / fid.lower().replace(" ", "_").replace(".", "_"))
+
+
+def _plateau(c: pd.DataFrame) -> dict[str, tuple[float, float, float]]:
+    """Per variant: mean validation error (%) at iteration 6 of refinement, at the last one, and the best."""
+    out = {}
+    for var, d in c[c["phase"] == "refinement"].groupby("variant"):
+        d = d.assign(err=100.0 * d["misclassified_val"] / d["n_val"])
+        per_it = d.groupby("iteration")["err"].mean()
+        at6 = float(per_it.loc[6]) if 6 in per_it.index else float("nan")
+        out[var] = (at6, float(per_it.iloc[-1]), float(per_it.min()))
+    return out
+
+
+def _build_one(ctx: ReportContext, fid: str, env: str, cur_all: pd.DataFrame, recs: pd.DataFrame) -> Artefact:
+    title = f"Misclassification, master objective and diversity per iteration, {common.PAIR_NAME[env]}, 30 refinement iterations"
+    thesis = "; ".join((ctx.reference.get(fid) or {}).get("statements", []))[:160] or "—"
+    status = common.status_of(common.coverage(ctx, [EXP], envs=[env]))
+    c = cur_all[cur_all["env"] == env] if not cur_all.empty else cur_all
+    r = common.sub(recs, env=env)
+    if c.empty or r.empty:
+        return Artefact(fid, title, status, thesis=thesis)
+    budget = common.budget_of(r)
+    data = f"{common.env_label(ctx, env)}, {common.data_label(r)}"
+    files = _plot(ctx, fid, c, budget, data)
+    ref_rows = c[c["phase"] == "refinement"]
+    v_div = verdicts.diversity_grows_as_error_falls(ref_rows, group="variant")
+    v_nl = verdicts.nl_beats_ll(r.assign(variant=r["algorithm"].map(VARIANT)))
+    pl = _plateau(c)
+    plateau_txt = "; ".join((f"{v}: {a:.1f} % after 6 refinement iterations, " if a == a else f"{v}: ")
+                            + f"{b:.1f} % after the last, best {m:.1f} %" for v, (a, b, m) in sorted(pl.items()))
+    md = [f"Data: {data}. Refinement iterations run: {common.fmt_ms(r['n_refinement_iters'], 0, n=False)}.",
+          "",
+          f"- Validation error (mean over runs): {plateau_txt}. Thesis (Fig. 6.4): LL stops improving after the sixth "
+          "iteration, NL keeps improving.",
+          f"- Claim \"NL ends with fewer validation errors than LL\": {v_nl}",
+          f"- Claim \"diversity grows as the error falls\" (refinement iterations): {v_div}"]
+    csv = (c[["algorithm", "seed", "phase", "iteration", "k", "misclassified_train", "misclassified_val", "master_objective",
+              "diversity_train", "diversity_val", "n_train", "n_val"]].to_dict("records")
+           if {"n_train", "n_val"} <= set(c.columns) else [])
+    files += common.write_rows_csv(ctx, fid.lower().replace(" ", "_").replace(".", "_"), csv)
+    ours = plateau_txt or "—"
+    return Artefact(fid, title, status, files=files, thesis=thesis, ours=ours, budget=budget, markdown="\n".join(md),
+                    verdict=f"NL < LL: {v_nl.label}; diversity vs error: {v_div.label}")
+
+
+def build(ctx: ReportContext) -> list[Artefact]:
+    recs = common.records(ctx, EXP)
+    cur = iteration_table(common.curves(ctx, EXP))
+    if not cur.empty and not recs.empty:
+        # set sizes per run, for error rates
+        sizes = recs[["algorithm", "env", "seed", "n_train", "n_val"]]
+        cur = cur.merge(sizes, on=["algorithm", "env", "seed"], how="left")
+    return [_build_one(ctx, fid, env, cur, recs) for fid, env in FIGS.items()]

@@ -1,0 +1,144 @@
+"""Tables 6.2 (with vs without generation phase, Experiment B) and 6.3/6.4 (LL vs NL on
+Experiments A and B), with the baselines the thesis lacks beside them.
+
+Rows as in the thesis: runs, initial misclassified counts (the initial learner, shared by the
+arms), final misclassified train/validation counts and total time (the DDA loop, data loading
+excluded). The "with generation phase" column of Table 6.2 is the NL column of Table 6.4, as
+in the thesis (the two columns are identical there).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import pandas as pd
+
+from harness.report import Artefact, ReportContext
+from reproductions.ch6 import common, verdicts
+
+ROWS = [("Initial nr. Miss-classified train", "initial_misclassified_train", "train"),
+        ("Initial nr. Miss-classified val", "initial_misclassified_val", "val"),
+        ("nr. Miss-classified train", "misclassified_train", "train"),
+        ("nr. Miss-classified val", "misclassified_val", "val"),
+        ("Total time (s)", "dda_time_s", None)]
+
+
+def _cat(*frames: pd.DataFrame) -> pd.DataFrame:
+    """Concatenate the non-empty frames (an empty frame when all are)."""
+    frames = [f for f in frames if f is not None and not f.empty]
+    if not frames:
+        return pd.DataFrame()
+    with warnings.catch_warnings():  # all-NA metric columns (e.g. LL-only fields) are expected
+        warnings.simplefilter("ignore", FutureWarning)
+        return pd.concat(frames, ignore_index=True)
+
+
+def _table(ctx, arms: list[tuple[str, pd.DataFrame, dict]], ref_initial: dict, csv_name: str):
+    """arms: (column name, runs, thesis values for that column)."""
+    sizes = {}
+    for _, df, _ in arms:
+        if not df.empty:
+            sizes = {"train": int(df["n_train"].iloc[0]), "val": int(df["n_val"].iloc[0])}
+            break
+    tsizes = {"train": common.THESIS_SIZES[0], "val": common.THESIS_SIZES[1]}
+    header = [""] + [f"{w}: {name}" for name, _, _ in arms for w in ("thesis", "this run")]
+    rows = [["nr. Runs"] + [x for _, df, t in arms for x in (t.get("runs", "—"), len(df))]]
+    csv = []
+    for label, metric, which in ROWS:
+        cells = [label]
+        for name, df, t in arms:
+            key = metric.replace("initial_", "")
+            tv = (ref_initial if metric.startswith("initial_") else t).get("time_s" if metric == "dda_time_s" else key)
+            cells.append(common.fmt_thesis(tv, tsizes.get(which), 2 if which is None else 0))
+            vals = df[metric] if metric in df else []
+            cells.append(common.fmt_count(vals, sizes.get(which)) if which else common.fmt_ms(vals, 1, n=False))
+            m, s, k = common.mean_std(vals)
+            csv.append({"row": label, "column": name, "thesis_mean": tv[0] if tv else None,
+                        "thesis_std": tv[1] if tv else None, "mean": m, "std": s, "runs": k,
+                        "set_size": sizes.get(which)})
+        rows.append(cells)
+    return common.md_table(header, rows), common.write_rows_csv(ctx, csv_name, csv)
+
+
+def _baseline_rows(ctx, env: str, dda_nl: pd.DataFrame) -> str:
+    """Validation errors of the baselines on one problem, beside DDA NL."""
+    base = common.records(ctx, "baselines")
+    rows = []
+    n_va = int(dda_nl["n_val"].iloc[0]) if not dda_nl.empty else None
+    entries = [("DDA NL (final ensemble)", dda_nl, "misclassified_val", "total_params"),
+               ("best single learner of the NL ensemble (by val.)", dda_nl, "best_learner_misclassified_val", "learner_params"),
+               ("initial learner (trained on all of T)", dda_nl, "initial_misclassified_val", "learner_params")]
+    entries.append((common.label(ctx, "dda_nl_all"), common.sub(common.records(ctx, "all_data"), "dda_nl_all", env),
+                    "misclassified_val", "total_params"))
+    for alg in ("bagging_t69", "bigcnn_t69"):
+        entries.append((common.label(ctx, alg), common.sub(base, alg, env), "misclassified_val", "total_params"))
+    for name, df, metric, params in entries:
+        if df.empty or metric not in df:
+            rows.append([name, "—", "—", "—"])
+            continue
+        n_va = int(df["n_val"].iloc[0])
+        whole_run = metric == "misclassified_val"  # a member of an ensemble has no time of its own
+        rows.append([name, common.fmt_count(df[metric], n_va), common.fmt_ms(df[params], 0, n=False),
+                     common.fmt_ms(df["dda_time_s"], 1, n=False) if whole_run else "—"])
+    return ("Baselines (not in the thesis), validation misclassified:\n\n"
+            + common.md_table(["method", "val. misclassified", "parameters", "time (s)"], rows))
+
+
+def build(ctx: ReportContext) -> list[Artefact]:
+    arts = []
+    ll_nl = common.records(ctx, "ll_nl")
+    ref = ctx.reference
+    verdict_all = verdicts.nl_beats_ll(ll_nl)
+
+    # ---- Table 6.2
+    nogen = common.sub(common.records(ctx, "gen_phase"), "dda_nl_nogen", common.HARD)
+    withgen = common.sub(ll_nl, "dda_nl", common.HARD)
+    r62 = (ref.get("Tab 6.2") or {}).get("values", {})
+    cov = common.coverage(ctx, ["gen_phase"])
+    cov2 = common.coverage(ctx, ["ll_nl"], ["dda_nl"], [common.HARD])
+    status = common.status_of({k: cov[k] + cov2[k] for k in cov})
+    title = "DDA with and without the generation phase, Experiment B"
+    if nogen.empty and withgen.empty:
+        arts.append(Artefact("Tab 6.2", title, status, thesis="val 723 → 576; time ×2"))
+    else:
+        md, files = _table(ctx, [("without gen. phase", nogen, {**r62.get("without", {}), "runs": 10}),
+                                 ("with gen. phase", withgen, {**r62.get("with", {}), "runs": 10})],
+                           r62.get("initial", {}), "tab_6_2")
+        v = verdicts.generation_phase_helps(withgen, nogen)
+        note = (f"\n\nData: {common.env_label(ctx, common.HARD)}, {common.data_label(_cat(nogen, withgen))}. "
+                "The 'with' column is the NL arm of Table 6.4's runs (experiment `ll_nl`), as the thesis's own columns "
+                "coincide. Times: the DDA loop on one CPU thread (the thesis: TensorFlow on a 4-core i7).\n\n"
+                f"- Claim \"the generation phase lowers validation error at about twice the time\": {v}")
+        ratio = (withgen["dda_time_s"].mean() / nogen["dda_time_s"].mean()) if not nogen.empty and not withgen.empty else float("nan")
+        arts.append(Artefact("Tab 6.2", title, status, files=files, thesis="val 723 → 576 of 2000; time 206 → 412 s (×2.0)",
+                             ours=(f"val {common.fmt_ms(nogen['misclassified_val'], 0, n=False)} → "
+                                   f"{common.fmt_ms(withgen['misclassified_val'], 0, n=False)} of "
+                                   f"{int((withgen if not withgen.empty else nogen)['n_val'].iloc[0])}; time ×{ratio:.2f}"),
+                             budget=common.budget_of(_cat(nogen, withgen)), markdown=md + note, verdict=v.label))
+
+    # ---- Tables 6.3 and 6.4
+    for fid, env, key in (("Tab 6.3", common.EASY, "Tab 6.3"), ("Tab 6.4", common.HARD, "Tab 6.4")):
+        r = (ref.get(key) or {}).get("values", {})
+        ll, nl = common.sub(ll_nl, "dda_ll", env), common.sub(ll_nl, "dda_nl", env)
+        status = common.status_of(common.coverage(ctx, ["ll_nl"], envs=[env]))
+        title = f"LL vs NL, {common.PAIR_NAME[env]}"
+        thesis = (f"val LL {r.get('LL', {}).get('misclassified_val', ['?'])[0]} vs NL "
+                  f"{r.get('NL', {}).get('misclassified_val', ['?'])[0]} of 2000")
+        if ll.empty and nl.empty:
+            arts.append(Artefact(fid, title, status, thesis=thesis))
+            continue
+        md, files = _table(ctx, [("LL variant", ll, {**r.get("LL", {}), "runs": 10}),
+                                 ("NL variant", nl, {**r.get("NL", {}), "runs": 10})], r.get("initial", {}),
+                           key.lower().replace(" ", "_").replace(".", "_"))
+        v = verdicts.nl_beats_ll(_cat(ll, nl))
+        md += (f"\n\nData: {common.env_label(ctx, env)}, {common.data_label(_cat(ll, nl))}; at most 10 refinement "
+               "iterations, stopped earlier by (6.13) with ε = 1e-3 (the thesis does not state its refinement length).\n\n"
+               + _baseline_rows(ctx, env, nl)
+               + f"\n\n- Claim \"NL leads to fewer misclassifications than LL\" on this problem: {v}"
+               + f"\n- Over both problems: {verdict_all}")
+        arts.append(Artefact(fid, title, status, files=files, thesis=thesis,
+                             ours=(f"val LL {common.fmt_ms(ll['misclassified_val'], 0, n=False)} vs NL "
+                                   f"{common.fmt_ms(nl['misclassified_val'], 0, n=False)} of "
+                                   f"{int(_cat(ll, nl)['n_val'].iloc[0])}"),
+                             budget=common.budget_of(_cat(ll, nl)), markdown=md, verdict=v.label))
+    return arts
