@@ -6,7 +6,7 @@ from pathlib import Path
 
 from harness.report import Artefact, ReportContext
 
-from reproductions.ch3 import (ablations, claims, fig_3_1_3_2, fig_3_3, fig_3_4, fig_3_5, gmm, overestimation_fig, psi,
+from reproductions.ch3 import (ablations, claims, fig_3_1_3_2, fig_3_3, fig_3_4, fig_3_5, gmm, overestimation_fig, peers, psi,
                               rliable_aggregate,
                               tab_3_1_3_2, tab_3_3)
 
@@ -81,4 +81,5 @@ def build(ctx: ReportContext) -> list[Artefact]:
     arts.append(overestimation_fig.build(ctx))
     arts.append(psi.build(ctx))
     arts.append(claims.build(ctx))
+    arts.append(peers.build(ctx))
     return arts
