@@ -4,8 +4,9 @@
    same sweep on 1 worker. Goal: >= 1.8x.
 2. Overhead: a 5k-step SAC job through the harness (evaluation at the end, a checkpoint of model and
    replay buffer half-way, records) against the same training called on SB3 directly (SAC.learn +
-   evaluate_policy). Goal: <= 5 %. Each side runs in its own fresh process, twice, alternating;
-   the minimum of each side is compared.
+   evaluate_policy). Goal: <= 5 %. Each side runs in its own fresh process, ``--repeats`` times,
+   alternating; the medians of each side's wall time are compared, and the same for CPU time (less
+   sensitive to other load on the machine, which on a shared 2-core machine moves single runs by 10 %+).
 
     python bench/bench_harness.py [--steps 5000] [--sweep-steps 3000] [--out results/bench/harness.json]
 """
@@ -15,6 +16,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -55,13 +58,13 @@ DIRECT = textwrap.dedent("""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.evaluation import evaluate_policy
     torch.set_num_threads(1)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     env = make_vec_env(lambda: gym.make("Hopper-v4"), n_envs=1, seed=0)
     eval_env = make_vec_env(lambda: gym.make("Hopper-v4"), n_envs=1, seed=10000)
     model = SAC("MlpPolicy", env, seed=0, verbose=0, device="cpu", learning_starts=100, ent_coef=0.2, buffer_size=100000)
     model.learn({steps})
     evaluate_policy(model, eval_env, n_eval_episodes=5, deterministic=True)
-    print(time.perf_counter() - t0)
+    print(time.perf_counter() - t0, time.process_time() - c0)
 """)
 
 HARNESS = textwrap.dedent("""
@@ -72,23 +75,26 @@ HARNESS = textwrap.dedent("""
     from harness.config import jobs_for
     from harness.runner import run_job
     _, jobs = jobs_for("benchch/overhead", "smoke")
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = run_job(jobs[0], {results!r})
     assert res["status"] == "done", res
-    print(time.perf_counter() - t0)
+    print(time.perf_counter() - t0, time.process_time() - c0)
 """)
 
 
-def _python(code: str, env: dict) -> float:
+def _python(code: str, env: dict) -> tuple[float, float]:
+    """(wall s, CPU s) that the snippet reports for its timed part."""
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT, check=True)
-    return float(out.stdout.strip().splitlines()[-1])
+    wall, cpu = out.stdout.strip().splitlines()[-1].split()
+    return float(wall), float(cpu)
 
 
 def main() -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=5000)
     p.add_argument("--sweep-steps", type=int, default=3000)
-    p.add_argument("--repeats", type=int, default=2)
+    p.add_argument("--repeats", type=int, default=3, help="runs of each side of the overhead comparison")
+    p.add_argument("--rounds", type=int, default=3, help="alternating 1- and 2-worker sweeps")
     p.add_argument("--out", type=Path, default=ROOT / "results" / "bench" / "harness.json")
     args = p.parse_args()
 
@@ -103,34 +109,52 @@ def main() -> dict:
     from harness.config import jobs_for
     from harness.executors import run_jobs
 
-    # 1. parallel throughput
+    # 1. parallel throughput: 1 and 2 workers alternating, ``--rounds`` times; the CPU seconds the workers got per
+    # wall second tell whether the machine delivered two cores (a shared host often does not, all the time)
     _, jobs = jobs_for("benchch/sweep", "smoke")
-    times = {}
-    for workers in (1, 2):
-        t0 = time.perf_counter()
-        res = run_jobs(jobs, tmp / f"sweep{workers}", executor="local", workers=workers, show_progress=False)
-        times[workers] = time.perf_counter() - t0
-        assert all(r["status"] == "done" for r in res), res
-    speedup = times[1] / times[2]
+    rounds = []
+    for r in range(args.rounds):
+        times, util = {}, {}
+        for workers in (1, 2):
+            cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t0 = time.perf_counter()
+            res = run_jobs(jobs, tmp / f"sweep{r}-{workers}", executor="local", workers=workers, show_progress=False)
+            times[workers] = time.perf_counter() - t0
+            cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            util[workers] = (cpu1.ru_utime + cpu1.ru_stime - cpu0.ru_utime - cpu0.ru_stime) / times[workers]
+            assert all(x["status"] == "done" for x in res), res
+        rounds.append({"time_1_worker_s": times[1], "time_2_workers_s": times[2], "ratio": times[1] / times[2],
+                       "cpu_per_wall_1": util[1], "cpu_per_wall_2": util[2]})
+    speedup = statistics.median(x["ratio"] for x in rounds)
 
     # 2. overhead
     direct, harness = [], []
     for i in range(args.repeats):
         direct.append(_python(DIRECT.format(root=str(ROOT), steps=args.steps), env))
         harness.append(_python(HARNESS.format(root=str(ROOT), results=str(tmp / f"overhead{i}")), env))
-    overhead = min(harness) / min(direct) - 1.0
+    med = statistics.median
+    overhead = med(w for w, _ in harness) / med(w for w, _ in direct) - 1.0
+    overhead_cpu = med(c for _, c in harness) / med(c for _, c in direct) - 1.0
 
     result = {
         "sweep_jobs": len(jobs), "sweep_steps_per_job": args.sweep_steps,
-        "sweep_time_1_worker_s": times[1], "sweep_time_2_workers_s": times[2], "throughput_ratio_2_vs_1": speedup,
-        "overhead_steps": args.steps, "direct_sb3_s": direct, "harness_s": harness, "harness_overhead": overhead,
+        "sweep_rounds": rounds, "throughput_ratio_2_vs_1": speedup,
+        "overhead_steps": args.steps, "direct_sb3_wall_cpu_s": direct, "harness_wall_cpu_s": harness,
+        "harness_overhead_wall": overhead, "harness_overhead_cpu": overhead_cpu,
         "cpus": os.cpu_count(),
     }
     print("harness benchmarks (measured in one run)")
-    print(f"  2-job sweep, {args.sweep_steps} SAC steps each: 1 worker {times[1]:.1f} s, 2 workers {times[2]:.1f} s "
-          f"-> throughput x{speedup:.2f}  (goal >= 1.8x: {'met' if speedup >= 1.8 else 'NOT met'})")
-    print(f"  {args.steps}-step SAC job: SB3 directly {min(direct):.1f} s, through the harness {min(harness):.1f} s "
-          f"-> overhead {100 * overhead:+.1f} %  (goal <= 5 %: {'met' if overhead <= 0.05 else 'NOT met'})")
+    for i, x in enumerate(rounds):
+        print(f"  2-job sweep, {args.sweep_steps} SAC steps each, round {i + 1}: 1 worker {x['time_1_worker_s']:.1f} s, "
+              f"2 workers {x['time_2_workers_s']:.1f} s -> x{x['ratio']:.2f}; CPU-s per wall-s {x['cpu_per_wall_1']:.2f} "
+              f"and {x['cpu_per_wall_2']:.2f} (2.00 = two full cores)")
+    print(f"  throughput of 2 workers relative to 1 (median of {len(rounds)}): x{speedup:.2f}  "
+          f"(goal >= 1.8x: {'met' if speedup >= 1.8 else 'NOT met'})")
+    print(f"  {args.steps}-step SAC job, median of {args.repeats}: SB3 directly {med(w for w, _ in direct):.1f} s, "
+          f"through the harness {med(w for w, _ in harness):.1f} s -> overhead {100 * overhead:+.1f} % wall, "
+          f"{100 * overhead_cpu:+.1f} % CPU time  (goal <= 5 %: {'met' if overhead <= 0.05 else 'NOT met'})")
+    print("  runs (wall s / CPU s): SB3 " + ", ".join(f"{w:.1f}/{c:.1f}" for w, c in direct)
+          + "; harness " + ", ".join(f"{w:.1f}/{c:.1f}" for w, c in harness))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2))
     return result
