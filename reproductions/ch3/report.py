@@ -22,6 +22,13 @@ NOTES = """
 - **Table 3.3** re-evaluates each run's best model (the periodic evaluation with the highest mean) on fresh
   episodes; under reduced budgets it is a snapshot of early training.
 - **Failed jobs** are listed with their error; a diverged run is a result, not a gap.
+- **Claims** gives each stated result of Section 3.5.3 a verdict from the records: supported, contradicted,
+  not resolved (the seeds' interval of the difference contains 0) or not testable at this budget (a claim about
+  the end of 1M steps under a reduced budget). Under `quick`, only learning-speed claims can be tested, and only
+  over the steps that were run.
+- **Figures 3.1/3.2 and 2.2/2.3** need no records: they are computed when the report is built (exact
+  derivatives; the GMM fits at the profile's iteration counts).
+- **Peers** are published numbers of other implementations, with their sources and protocols, for context only.
 """
 
 
