@@ -51,6 +51,15 @@ class Artefact:
             raise ValueError(f"artefact status {self.status!r} not in {STATUSES}")
 
 
+def steps_label(x: int, k_from: int = 1000) -> str:
+    """``1000000`` → ``1M``, ``50000`` → ``50k`` (from ``k_from`` on, whole thousands only), else the number."""
+    if x >= 1_000_000 and x % 1_000_000 == 0:
+        return f"{x // 1_000_000}M"
+    if x >= k_from and x % 1000 == 0:
+        return f"{x // 1000}k"
+    return str(x)
+
+
 @dataclass
 class ReportContext:
     chapter: str

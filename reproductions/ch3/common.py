@@ -5,7 +5,7 @@ from __future__ import annotations
 import pandas as pd
 
 from harness.aggregate import load_curves, load_records
-from harness.report import ReportContext
+from harness.report import ReportContext, steps_label
 
 BUDGET_FULL = "1M steps, 5 seeds"
 
@@ -49,11 +49,7 @@ def budget_of(ctx: ReportContext, df: pd.DataFrame) -> str:
 
 
 def _k(x: int) -> str:
-    if x >= 1_000_000 and x % 1_000_000 == 0:
-        return f"{x // 1_000_000}M"
-    if x >= 1000 and x % 1000 == 0:
-        return f"{x // 1000}k"
-    return str(x)
+    return steps_label(x)
 
 
 def references(ctx: ReportContext) -> tuple[dict[str, float], dict[str, float]]:

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from harness.aggregate import load_curves, load_records
-from harness.report import ReportContext
+from harness.report import ReportContext, steps_label
 
 WINDOW = 3  # evaluations averaged per run at a horizon
 SOLVED = 0.5  # success rate that counts as solving the task
@@ -131,11 +131,7 @@ def budget_label(profile: str, budget: str, width: int = 60) -> str:
 
 
 def _k(x: int) -> str:
-    if x >= 1_000_000 and x % 1_000_000 == 0:
-        return f"{x // 1_000_000}M"
-    if x >= 10_000 and x % 1000 == 0:
-        return f"{x // 1000}k"
-    return str(x)
+    return steps_label(x, k_from=10_000)
 
 
 # ---------------------------------------------------------------- summaries
