@@ -56,3 +56,8 @@ def test_speed_verdicts_name_the_budget_and_the_direction():
     assert claims._speed_verdict(None, "sac", "") == "not testable at this budget (not run)"
     # equal final levels: the end-of-training comparison does not resolve
     assert not claims.compare(runs, "cdsac", "sac", "E", "final").resolved
+
+
+def test_no_runs_yet_gives_empty_runs_and_no_comparison():
+    runs = claims.per_run(pd.DataFrame())
+    assert runs.empty and claims.compare(runs, "a", "b", "E", "final") is None

@@ -71,6 +71,8 @@ class Comparison:
 def per_run(curves: pd.DataFrame) -> pd.DataFrame:
     """One row per run: algorithm, env, seed, final, speed, steps (the last evaluated step)."""
     rows = []
+    if curves.empty or not {"algorithm", "env", "seed", "step", "eval_return_mean"} <= set(curves.columns):
+        return pd.DataFrame(rows, columns=["algorithm", "env", "seed", "final", "speed", "steps"])  # nothing run yet
     for (algo, env, seed), g in curves.groupby(["algorithm", "env", "seed"]):
         g = g.sort_values("step")
         y = g["eval_return_mean"].to_numpy(dtype=float)
