@@ -12,7 +12,7 @@ export AZIZ_DATA_DIR ?= $(abspath ../shared/data)
 WORKERS_FLAG := $(if $(WORKERS),--workers $(WORKERS),)
 
 
-.PHONY: help system-deps setup test test-fast smoke reproduce-ch3 reproduce-ch4 reproduce-ch6 figures bench clean-results
+.PHONY: help system-deps setup test test-fast smoke reproduce-ch3 reproduce-ch4 reproduce-ch6 reproduce-ch7 figures bench clean-results
 
 help: ## this list
 	@grep -E '^[a-zA-Z0-9_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -62,6 +62,9 @@ reproduce-ch4: setup ## chapter 4 at PROFILE (default quick), as reproduce-ch3
 
 reproduce-ch6: setup ## chapter 6 at PROFILE (default quick), as reproduce-ch3 (data from AZIZ_DATA_DIR)
 	$(PYTHON) -m harness run ch6 --profile $(PROFILE) --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RESULTS) $(ARGS)
+
+reproduce-ch7: setup ## chapter 7 at PROFILE (default quick), as reproduce-ch3 (data from AZIZ_DATA_DIR)
+	$(PYTHON) -m harness run ch7 --profile $(PROFILE) --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RESULTS) $(ARGS)
 
 figures: setup ## redraw every chapter's figures, tables and REPORT.md from the records present (no training)
 	@for p in smoke quick full; do for ch in $$($(PYTHON) -c "from harness.config import chapters; print(' '.join(c for c in chapters() if c.startswith('ch')))"); do \

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import ROOT, harness_cmd
+from tests.helpers import assert_rerun_skips_everything
 
 pytestmark = pytest.mark.slow
 
@@ -71,9 +72,7 @@ def test_reproduce_ch6_smoke(tmp_path):
         assert (out / "tables" / f"{stem}.csv").exists(), stem
 
     # the rerun skips every complete record
-    p2 = subprocess.run(harness_cmd("run", "ch6", "--profile", "smoke", "--results", str(tmp_path), "--no-report"),
-                        capture_output=True, text=True, cwd=ROOT, timeout=300, env=env)
-    assert p2.returncode == 0 and "done 0," in p2.stdout and "failed 0" in p2.stdout, p2.stdout[-2000:]
+    assert_rerun_skips_everything("ch6", tmp_path, env)
     summ = json.loads(next((out / "nu").glob("*/summary.json")).read_text())
     assert summ["metrics"]["method"] == "dda"
 

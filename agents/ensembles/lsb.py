@@ -557,11 +557,12 @@ class LatentSpaceBoosting:
 
     # --------------------------------------------------------------------------- fitting
 
-    def fit(self, x, y, x_val=None, y_val=None, n_classes: int | None = None) -> "LatentSpaceBoosting":
+    def fit(self, x, y, x_val=None, y_val=None, n_classes: int | None = None, on_step=None) -> "LatentSpaceBoosting":
         """Run Algorithm 7.1 on the training set (x, y); (x_val, y_val) drives early stopping.
 
         x: images (N, C, H, W); y: class indices 0..M-1 (M = ``n_classes``, else the largest
-        label seen in y or y_val plus one).
+        label seen in y or y_val plus one). ``on_step(record, model)``, when given, is called after
+        every ensemble size is recorded in :attr:`history` (for progress and per-size logging).
         """
         cfg = self.config
         x, y = check_data(x, y, "x")
@@ -582,6 +583,7 @@ class LatentSpaceBoosting:
         if len(x) < cfg.p:
             raise ValueError(f"p = {cfg.p} subsets need at least p training points; got {len(x)}")
         self._reset()
+        self._on_step = on_step
         self.n_classes = n_classes
         self.input_shape = tuple(x.shape[1:])
 
@@ -666,6 +668,8 @@ class LatentSpaceBoosting:
         comb = sum(p.numel() for p in self.combiners[q].parameters())
         self.history.append(StepRecord(q, added, float(np.mean(pred == y)), val, ext + comb, ext, comb,
                                        int(ws), float(own), dist, time.perf_counter() - t0))
+        if getattr(self, "_on_step", None) is not None:
+            self._on_step(self.history[-1], self)
 
     # ------------------------------------------------------------------------ prediction
 
