@@ -306,7 +306,18 @@ inputs, noise, optimiser and iteration counts open; these are this reproduction'
 
 {(chr(10) * 2).join(sections)}
 """
-    return {"ids": ["Tab 2.1", "Tab 2.2", "Fig 2.2", "Fig 2.3"], "files": [str(p) for p in files], "markdown": markdown}
+    return {"ids": ["Tab 2.1", "Tab 2.2", "Fig 2.2", "Fig 2.3"], "files": [str(p) for p in files], "markdown": markdown,
+            "results": all_results}
+
+
+def cdf_gap(setting: Setting, result: FitResult, n: int = 2001) -> float:
+    """sup_x |F_fit(x) - F_target(x)| (Kolmogorov distance) against the noise-free target: 0 when the
+    curves of the CDF panels coincide, as the thesis says of the small network."""
+    target = setting.targets[result.target]
+    lo = min(target.means + result.final.means) - 6 * max(target.stds + result.final.stds)
+    hi = max(target.means + result.final.means) + 6 * max(target.stds + result.final.stds)
+    x = np.linspace(lo, hi, n)
+    return float(np.max(np.abs(result.final.cdf(x) - target.cdf(x))))
 
 
 if __name__ == "__main__":  # python -m reproductions.ch3.gmm [profile] [out_dir]

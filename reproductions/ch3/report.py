@@ -32,6 +32,9 @@ NOTES = """
 """
 
 
+GMM_COINCIDE = 0.02  # largest CDF gap at which two curves of Figs 2.2/2.3 are drawn on top of each other
+
+
 def _computed(ctx: ReportContext, ids_titles: list[tuple[str, str]], built: dict, budget: str) -> list[Artefact]:
     """Artefacts of a section that needs no records (the figures of the analysis and of Section 2.3.5.2).
 
@@ -68,10 +71,29 @@ def _lemma_figures(ctx: ReportContext) -> list[Artefact]:
 def _gmm(ctx: ReportContext) -> list[Artefact]:
     built = gmm.build(ctx.figures_dir, ctx.profile)
     budget = f"{ctx.profile}: {gmm.ITERATIONS[ctx.profile][0]} pre-fit + {gmm.ITERATIONS[ctx.profile][1]} fit iterations"
-    return _computed(ctx, [("Tab 2.1", "GMM fits, simple network: configuration and fitted parameters"),
+    arts = _computed(ctx, [("Tab 2.1", "GMM fits, simple network: configuration and fitted parameters"),
                            ("Tab 2.2", "GMM fits, complex network: configuration and fitted parameters"),
                            ("Fig 2.2", "GMM network inp → 10 → out fitted under the energy distance"),
                            ("Fig 2.3", "GMM network inp → 256 → 256 → out fitted under the energy distance")], built, budget)
+    # The thesis: the small network's CDFs coincide with the targets', the large network's visibly do not.
+    # Tested by the largest CDF gap sup|F_fit - F_target| of each of the 4 fits per network.
+    gaps = {s.figure: [gmm.cdf_gap(s, r) for r in built["results"][s.table].values()] for s in gmm.SETTINGS}
+    small, large = gaps["Fig 2.2"], gaps["Fig 2.3"]
+    text = lambda g: ", ".join(f"{x:.3f}" for x in g)  # noqa: E731
+    for art, g, coincide in ((arts[2], small, True), (arts[3], large, False)):
+        art.ours = f"largest CDF gap per fit: {text(g)}"
+        if ctx.profile == "smoke":
+            art.verdict = "not testable at this budget"
+        elif coincide:
+            art.verdict = ("supported: every fit within a CDF gap of %.2f" % GMM_COINCIDE if max(g) <= GMM_COINCIDE
+                           else "contradicted: a fit's CDF stays visibly off the target's")
+        else:
+            art.verdict = ("supported: the large network's fits stay visibly off the targets" if max(g) > GMM_COINCIDE
+                           else "contradicted: the large network fits as closely as the small one")
+    arts[2].markdown = (f"**Test of the thesis's reading.** A fit counts as coinciding with its target when the largest gap "
+                        f"between the two CDFs, sup|F_fit − F_target|, is at most {GMM_COINCIDE} (the width of a line in "
+                        f"the CDF panels). Small network (Fig 2.2): {text(small)}; large network (Fig 2.3): {text(large)}.")
+    return arts
 
 
 def build(ctx: ReportContext) -> list[Artefact]:
