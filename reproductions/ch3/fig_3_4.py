@@ -35,7 +35,8 @@ def build(ctx: ReportContext) -> Artefact:
     for ax in list(axes.flat)[len(envs):]:
         ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower right", ncol=len(algos))
+    # below the panels (bbox_inches="tight" grows the canvas to hold it), clear of the x labels
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=len(algos))
     fig.suptitle(f"Figure 3.4 ({ctx.profile} profile: {budget}); shaded: ± 1 std over seeds; legend: (seeds)")
     combined = plotting.save(fig, ctx.figures_dir / "fig_3_4")
     incomplete = int((cur.drop_duplicates(["algorithm", "env", "seed"])["state"] != "complete").sum())
