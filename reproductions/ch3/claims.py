@@ -216,8 +216,9 @@ def build(ctx: ReportContext) -> Artefact:
           "only by runs of that length; claims about learning speed are tested over the steps that were run, and the verdict "
           "names them (`reproductions/ch3/claims.py`).\n\n" + "\n".join(lines))
     classes = ("supported", "partly supported", "contradicted", "not resolved", "not testable")
-    counts = {k: sum(r["verdict"].startswith(k.split(" ")[0] if k != "partly supported" else "partly") for r in rows)
-              for k in classes}
+    prefix = {"supported": "supported", "partly supported": "partly", "contradicted": "contradicted",
+              "not resolved": "not resolved", "not testable": "not testable"}
+    counts = {k: sum(r["verdict"].startswith(prefix[k]) for r in rows) for k in classes}
     ours = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
     return Artefact(ID, "The chapter's stated results, each with a verdict", "generated" if rows else "not run",
                     thesis="C-DSAC ahead of SAC on 4 of 5 tasks (Humanoid ≈ 5730), faster on Hopper, behind on HalfCheetah; rebuilt SAC ≈ 3000",
