@@ -94,8 +94,10 @@ def read_json(path: Path) -> Any:
 def _csv_value(v: Any) -> Any:
     if v is None:
         return ""
-    if isinstance(v, float):
-        return repr(v)
+    if isinstance(v, float):  # np.float64 too, whose repr under NumPy 2 is "np.float64(...)"
+        return repr(float(v))
+    if hasattr(v, "item") and callable(v.item) and getattr(v, "ndim", None) == 0:  # other NumPy scalars
+        return v.item()
     return v
 
 

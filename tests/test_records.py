@@ -61,3 +61,14 @@ def test_episode_info_summary():
     out = summarise_episode_info(finals, ["termination", "is_success", "jerk", "absent"])
     assert out == {"eval_termination=collision": 2 / 3, "eval_termination=success": 1 / 3,
                    "eval_is_success": 1 / 3, "eval_jerk": 2.0}
+
+
+def test_csv_values_from_numpy_scalars_read_back_as_numbers(tmp_path):
+    import numpy as np
+
+    from harness.records import read_csv, write_csv_atomic
+
+    write_csv_atomic(tmp_path / "x.csv", [{"a": np.float64(1.5), "b": np.int64(3), "c": np.float32(0.25), "d": 2.0}])
+    text = (tmp_path / "x.csv").read_text()
+    assert "np." not in text
+    assert read_csv(tmp_path / "x.csv") == [{"a": 1.5, "b": 3, "c": 0.25, "d": 2.0}]
