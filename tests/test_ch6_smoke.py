@@ -33,11 +33,10 @@ def test_reproduce_ch6_smoke(tmp_path):
     assert "failed 0" in p.stdout
 
     # every job of the profile left a complete record with the metrics the report reads
-    from harness.config import load_chapter, resolve_jobs
+    from harness.config import jobs_for
     from harness.records import Record
 
-    cfg = load_chapter("ch6")
-    jobs = [j for exp in cfg["experiments"] for j in resolve_jobs(cfg, exp, "smoke")]
+    _, jobs = jobs_for("ch6", "smoke")
     assert len(jobs) >= 20
     for job in jobs:
         rec = Record(job.record_dir(tmp_path))
@@ -81,10 +80,9 @@ def test_reproduce_ch6_smoke(tmp_path):
 def test_ch6_config_builds_every_job(profile):
     """Every job of every profile has parameters the task accepts (checked before any training)."""
     from agents.ensembles.experiment import Params
-    from harness.config import load_chapter, resolve_jobs
+    from harness.config import jobs_for
 
-    cfg = load_chapter("ch6")
-    jobs = [j for exp in cfg["experiments"] for j in resolve_jobs(cfg, exp, profile)]
+    _, jobs = jobs_for("ch6", profile)
     assert jobs
     for job in jobs:
         p = Params(**job.config["params"])

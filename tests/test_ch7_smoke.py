@@ -34,11 +34,10 @@ def test_reproduce_ch7_smoke(tmp_path):
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     assert "failed 0" in p.stdout
 
-    from harness.config import load_chapter, resolve_jobs
+    from harness.config import jobs_for
     from harness.records import Record
 
-    cfg = load_chapter("ch7")
-    jobs = [j for exp in cfg["experiments"] for j in resolve_jobs(cfg, exp, "smoke")]
+    _, jobs = jobs_for("ch7", "smoke")
     assert {j.config["params"]["method"] for j in jobs} == set(METHODS)
     for job in jobs:
         rec = Record(job.record_dir(tmp_path))
@@ -94,10 +93,9 @@ def test_reproduce_ch7_smoke(tmp_path):
 def test_ch7_config_builds_every_job(profile):
     """Every job of every profile has parameters the task accepts, and DDA runs on binary data only."""
     from agents.ensembles.lsb_experiment import Params
-    from harness.config import load_chapter, resolve_jobs
+    from harness.config import jobs_for
 
-    cfg = load_chapter("ch7")
-    jobs = [j for exp in cfg["experiments"] for j in resolve_jobs(cfg, exp, profile)]
+    _, jobs = jobs_for("ch7", profile)
     assert jobs
     for job in jobs:
         p = Params(**job.config["params"])
