@@ -8,7 +8,7 @@ import pandas as pd
 
 from harness import plotting
 from harness.report import Artefact, ReportContext
-from reproductions.ch3 import common, curves
+from reproductions.ch3 import claims, common, curves
 
 ALGOS = ["cdsac", "cdsac_grid", "cdsac_auto"]
 
@@ -43,6 +43,33 @@ def build(ctx: ReportContext) -> Artefact:
             st = curves.final_stats(cur, a, env)
             cells.append(f"{st[0]:.0f} ± {st[1]:.0f} (n={st[2]})" if st else "—")
         rows.append(f"| {env} | " + " | ".join(cells) + " |")
-    md = "Final evaluation return, mean ± std over runs.\n\n" + "\n".join(rows)
+    md = "Final evaluation return, mean ± std over runs.\n\n" + "\n".join(rows) + "\n\n" + _differences(ctx, cur, envs)
     return Artefact("ablations", title, "generated", files=files, thesis="(not in the thesis)",
                     ours=f"{len(envs)} task(s)", budget=budget, markdown=md)
+
+
+def _differences(ctx: ReportContext, cur: pd.DataFrame, envs: list[str]) -> str:
+    """Each ablation against C-DSAC (closed loss, fixed α) by the two numbers of the claims section."""
+    runs = claims.per_run(cur)
+    rows = ["| env | variant | metric | variant value | C-DSAC value | difference, 95 % bootstrap CI | reading |",
+            "|---|---|---|---|---|---|---|"]
+    for env in envs:
+        for a in ALGOS[1:]:
+            for metric, name in (("final", f"final (mean of last {claims.LAST_EVALS} evaluations)"),
+                                 ("speed", "learning speed (mean over evaluations)")):
+                c = claims.compare(runs, a, "cdsac", env, metric)
+                if c is None:
+                    continue
+                if min(c.n_a, c.n_b) < claims.MIN_SEEDS:
+                    reading = f"no ordering (fewer than {claims.MIN_SEEDS} seeds a side)"
+                elif not c.resolved:
+                    reading = "no difference resolved"
+                else:
+                    reading = f"{common.label(ctx, a if c.a_ahead else 'cdsac')} ahead"
+                rows.append(f"| {env} | {common.label(ctx, a)} | {name} | {c.mean_a:.0f} (n={c.n_a}) | "
+                            f"{c.mean_b:.0f} (n={c.n_b}) | [{c.low:.0f}, {c.high:.0f}] | {reading} |")
+    if len(rows) == 2:
+        return ""
+    return ("Each variant against C-DSAC (closed-form loss, fixed α), with the same test as the claims "
+            "section below; an ordering is read only when the interval excludes 0 and both sides have at "
+            f"least {claims.MIN_SEEDS} seeds.\n\n" + "\n".join(rows))
