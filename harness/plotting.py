@@ -45,8 +45,10 @@ def save(fig, stem: Path) -> list[Path]:
     stem.parent.mkdir(parents=True, exist_ok=True)
     paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
     fig.tight_layout()
+    # no creation date in the files, so a redrawn figure with unchanged data is byte-identical
+    metadata = {".png": {"Software": None}, ".pdf": {"CreationDate": None}}
     for p in paths:
-        fig.savefig(p, bbox_inches="tight")
+        fig.savefig(p, bbox_inches="tight", metadata=metadata[p.suffix])
     plt.close(fig)
     return paths
 
