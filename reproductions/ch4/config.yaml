@@ -110,9 +110,10 @@ algorithms:
 #   rate that differs from the estimate shortens the comparison rather than biasing it.
 #   python -m harness run ch4 --profile quick
 #   python -m reproductions.ch4.throughput estimate --profile quick   (the estimate from the rates below;
-#   `python -m harness run ch4 --profile quick --dry-run` prints a lower figure because harness/estimate.py
-#   does not read estimated_steps_per_s yet and assumes 700 PPO / 100 TD3 steps/s, MuJoCo rates, and
-#   1000-step evaluation episodes at 1500 steps/s)
+#   `python -m harness run ch4 --profile quick --dry-run` reads the same rates: 1.7 h on 2 workers)
+#   Measured: the committed quick run (results/quick/ch4) took 66 min on 2 workers, 2.1 CPU-hours, jobs
+#   of 5-11 min (TD3-IK fastest, PPO-IK with the naive reward slowest): faster than the rates above
+#   predict (for its first 12 minutes one chapter 3 job ran beside it).
 # full: 10x the quick steps (~2 h per job at the rates above), 5 seeds as in the thesis ("five runs"),
 #   25 jobs ~ 55 CPU-hours: a cluster (--executor ray) or a long run on a workstation.
 # smoke: one seed, a few steps, for CI: the whole chapter in under a minute.

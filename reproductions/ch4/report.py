@@ -12,14 +12,16 @@ NOTES = """
   text's qualitative claim, and no value of ours can be set beside a thesis value. (2) The thesis's environment,
   reward weights, hyperparameters and budgets are not published: the scene (`envs/panda/pick_place.py`), the
   shaped reward's weights and every hyperparameter are ours (`config.yaml` names the source of each). (3) Budget:
-  the thesis plots hours per run; `quick` gives each run about 12-13 minutes and 3 seeds (the thesis: 5 runs),
-  so "converges" and "solves the task" cannot be expected at `quick`; `smoke` runs a few steps and one seed and
+  the thesis plots hours per run; `quick` gives each run minutes (the budget column gives the hours each run
+  actually took) and 3 seeds (the thesis: 5 runs), so "converges" and "solves the task" cannot be expected at
+  `quick`; `smoke` runs a few steps and one seed and
   decides nothing. (4) Figure 4.2 is a generic illustration in the thesis; ours is a stand-in (the Panda's own DH
   frames). (5) The smoothness and termination analyses have no thesis figure; the thesis states them in words
   only, and "smoothness" has no measure there, so the measures are ours.
-- **Profiles.** `smoke` checks the pipeline (a few steps per job; its numbers say nothing); `quick` gives every
-  job about 12-13 minutes of wall-clock time on a 2-core machine at the throughput measured in `config.yaml`
-  (3 seeds, ~1.6-2 h for the chapter, more on a busy machine); `full` gives each job 10× the quick steps,
+- **Profiles.** `smoke` checks the pipeline (a few steps per job; its numbers say nothing); `quick` sizes every
+  job for about 12-13 minutes of wall-clock time on a 2-core machine at the throughputs measured in
+  `config.yaml` (3 seeds, ~1.6-2 h for the chapter; a job's time depends on the machine's load and on how many
+  unreachable targets the IK policies ask for, and the committed quick runs took 5-11 minutes each); `full` gives each job 10× the quick steps,
   5 seeds as in the thesis.
 - **Equal wall-clock time.** One RL-IK step is a whole planned move (about 1000 physics steps), a joint-control
   step 12 physics steps; each variant is its own experiment so that its step budget fills about the same time.
