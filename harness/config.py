@@ -432,6 +432,9 @@ def jobs_for(target: str, profile: str) -> tuple[dict[str, Any], list[Job]]:
         # Naming one experiment asks for that profile; a whole chapter runs those that have it.
         if experiment is not None or profile in (cfg["experiments"][name].get("profiles") or {}):
             jobs.extend(resolve_jobs(cfg, name, profile))
+    # Seed-major over the whole chapter too (stable: within a seed, experiments keep the config's order),
+    # so a chapter sweep cut short leaves every experiment with its first seeds rather than some with none.
+    jobs.sort(key=lambda j: j.seed)
     if not jobs:
         have = sorted({p for e in cfg["experiments"].values() for p in (e.get("profiles") or {})})
         raise unknown(f"profile of {chapter}:", profile, have)

@@ -108,3 +108,17 @@ def test_task_params_are_checked_against_the_entry_dataclass():
     cfg["experiments"]["task"]["algorithms"].append("sac")
     with pytest.raises(ConfigError, match="is of kind 'task' but 'sac' is an RL algorithm"):
         config.validate_chapter(cfg)
+
+
+def test_chapter_jobs_are_seed_major_across_experiments():
+    cfg, jobs = config.jobs_for("ch4", "quick")
+    seeds = [j.seed for j in jobs]
+    assert seeds == sorted(seeds)
+    experiments = [e for e in cfg["experiments"] if "quick" in (cfg["experiments"][e].get("profiles") or {})]
+    first = [j.experiment for j in jobs if j.seed == 0]
+    assert sorted(set(first)) == sorted(experiments)
+    # within a seed, the experiments come in the config's order
+    assert [e for i, e in enumerate(first) if e not in first[:i]] == experiments
+    # the same jobs as the experiments expanded one by one
+    one_by_one = [j for e in experiments for j in config.jobs_for(f"ch4/{e}", "quick")[1]]
+    assert sorted((j.experiment, j.name) for j in jobs) == sorted((j.experiment, j.name) for j in one_by_one)
