@@ -155,6 +155,7 @@ def _fig_per_learner(ctx: ReportContext, runs: pd.DataFrame, cur: pd.DataFrame) 
 
 def _fig_per_parameter(ctx: ReportContext, runs: pd.DataFrame, cur: pd.DataFrame) -> list:
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     envs = _envs(ctx, runs)
     plotting.style()
@@ -177,6 +178,7 @@ def _fig_per_parameter(ctx: ReportContext, runs: pd.DataFrame, cur: pd.DataFrame
                 ax.scatter(r["n_parameters"], r["test_accuracy"], marker="s", s=22, color=COLORS[algo],
                            label=common.label(ctx, algo))
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # minor-tick labels of a short log range overlap
         ax.set_title(common.env_label(ctx, env), fontsize=9)
         ax.set_xlabel("parameters at prediction time")
         ax.set_ylabel("test accuracy (%)")
