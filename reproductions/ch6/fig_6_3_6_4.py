@@ -29,7 +29,8 @@ def iteration_table(cur: pd.DataFrame) -> pd.DataFrame:
         return cur
     c = cur.copy()
     for col in ("n_learners", "misclassified_train", "misclassified_val", "master_objective", "diversity_train",
-                "diversity_val", "iteration"):
+                "diversity_val", "iteration", "learner_misclassified_train", "learner_misclassified_val",
+                "active_set_size"):
         if col in c:
             c[col] = pd.to_numeric(c[col], errors="coerce")
     c["variant"] = c["algorithm"].map(VARIANT)
@@ -95,6 +96,54 @@ def _plateau(c: pd.DataFrame) -> dict[str, tuple[float, float, float]]:
     return out
 
 
+def refinement_course(c: pd.DataFrame) -> pd.DataFrame:
+    """Per run: validation error (%) of the ensemble the generation phase left (its last
+    non-refinement row), the highest and the last during refinement, and the first refinement
+    iteration at which the error is back at or below the generation phase's (NaN: never)."""
+    rows = []
+    for (var, run), d in c.groupby(["variant", "run"]):
+        d = d.sort_values("k")
+        err = 100.0 * d["misclassified_val"] / d["n_val"]
+        ref = d["phase"] == "refinement"
+        if not ref.any() or ref.all():
+            continue
+        start = float(err[~ref].iloc[-1])
+        e_ref, it_ref = err[ref], d.loc[ref, "iteration"]
+        back = it_ref[e_ref.to_numpy() <= start]
+        rows.append({"variant": var, "run": run, "seed": int(d["seed"].iloc[0]), "after_generation": start,
+                     "peak": float(e_ref.max()), "last": float(e_ref.iloc[-1]),
+                     "back_at": float(back.iloc[0]) if len(back) else float("nan")})
+    return pd.DataFrame(rows)
+
+
+def refinement_learners(c: pd.DataFrame) -> pd.DataFrame:
+    """Per variant: how the refinement learners (each fitted on the active set R only) do on the
+    whole training set: mean share misclassified, and the share that miss exactly half of both
+    class-balanced sets, as a learner with one constant output does."""
+    r = c[c["phase"] == "refinement"].dropna(subset=["learner_misclassified_train", "learner_misclassified_val"])
+    if r.empty:
+        return pd.DataFrame()
+    r = r.assign(err=100.0 * r["learner_misclassified_train"] / r["n_train"],
+                 const=(2 * r["learner_misclassified_train"] == r["n_train"]) & (2 * r["learner_misclassified_val"] == r["n_val"]))
+    return r.groupby("variant").agg(learners=("err", "size"), train_error=("err", "mean"),
+                                    constant_share=("const", "mean"), active_set=("active_set_size", "mean"))
+
+
+def _course_text(course: pd.DataFrame) -> tuple[str, dict[str, verdicts.Verdict]]:
+    parts, vs = [], {}
+    for var, d in course.groupby("variant"):
+        back = d["back_at"].dropna()
+        its = f"{back.min():.0f}" if len(back) and back.min() == back.max() else f"{back.min():.0f}–{back.max():.0f}"
+        when = (f"back at or below it in {len(back)}/{len(d)} runs (first at refinement iteration {its})"
+                if len(back) else f"never back at or below it in {len(d)} runs")
+        parts.append(f"{var}: {d['after_generation'].mean():.1f} % after the generation phase, highest "
+                     f"{d['peak'].mean():.1f} % during refinement, {d['last'].mean():.1f} % at the end; {when}")
+        metric = "validation error (%)"
+        a, b = d.assign(**{metric: d["last"]}), d.assign(**{metric: d["after_generation"]})
+        vs[var] = verdicts.lower_everywhere({var: (a, b)}, metric, "end of refinement", "end of generation")
+    return "; ".join(parts), vs
+
+
 def _build_one(ctx: ReportContext, fid: str, env: str, cur_all: pd.DataFrame, recs: pd.DataFrame) -> Artefact:
     title = f"Misclassification, master objective and diversity per iteration, {common.PAIR_NAME[env]}, 30 refinement iterations"
     thesis = "; ".join((ctx.reference.get(fid) or {}).get("statements", []))[:160] or "—"
@@ -112,10 +161,29 @@ def _build_one(ctx: ReportContext, fid: str, env: str, cur_all: pd.DataFrame, re
     pl = _plateau(c)
     plateau_txt = "; ".join((f"{v}: {a:.1f} % after 6 refinement iterations, " if a == a else f"{v}: ")
                             + f"{b:.1f} % after the last, best {m:.1f} %" for v, (a, b, m) in sorted(pl.items()))
+    course_txt, v_course = _course_text(refinement_course(c))
+    rl = refinement_learners(c)
+    after6 = verdicts.improves_after(ref_rows, 6)
+    v_nl6 = verdicts.keeps_improving(after6.get("NL"), 6, True, "NL")
+    v_ll6 = verdicts.keeps_improving(after6.get("LL"), 6, False, "LL")
     md = [f"Data: {data}. Refinement iterations run: {common.fmt_ms(r['n_refinement_iters'], 0, n=False)}.",
           "",
           f"- Validation error (mean over runs): {plateau_txt}. Thesis (Fig. 6.4): LL stops improving after the sixth "
           "iteration, NL keeps improving.",
+          f"- Course of the refinement phase (validation error, mean over runs): {course_txt}.",
+          *([f"- Refinement learners, each fitted on the active set R alone (mean |R| of the "
+             f"{int(r['n_train'].iloc[0])} training images: "
+             + ", ".join(f"{v} {row.active_set:.0f}" for v, row in rl.iterrows())
+             + "), on the whole training set: "
+             + "; ".join(f"{v}: {row.train_error:.1f} % misclassified on average, {100 * row.constant_share:.0f} % of "
+                         f"{row.learners:.0f} miss exactly half of both sets, as a constant output does"
+                         for v, row in rl.iterrows())
+             + ". Near chance on T is what fitting on R alone gives (R holds the points the ensemble gets wrong or "
+               "nearly so); what such a learner adds is margin on R."] if not rl.empty else []),
+          f"- Claim \"NL keeps improving after the sixth iteration\": {v_nl6}",
+          f"- Claim \"LL does not improve after the sixth iteration\": {v_ll6}",
+          *(f"- Implied claim \"the refinement phase improves on the generation phase's ensemble\" ({var}): {v}"
+            for var, v in sorted(v_course.items())),
           f"- Claim \"NL ends with fewer validation errors than LL\": {v_nl}",
           f"- Claim \"diversity grows as the error falls\" (refinement iterations): {v_div}"]
     csv = (c[["algorithm", "seed", "phase", "iteration", "k", "misclassified_train", "misclassified_val", "master_objective",
@@ -124,7 +192,8 @@ def _build_one(ctx: ReportContext, fid: str, env: str, cur_all: pd.DataFrame, re
     files += common.write_rows_csv(ctx, fid.lower().replace(" ", "_").replace(".", "_"), csv)
     ours = plateau_txt or "—"
     return Artefact(fid, title, status, files=files, thesis=thesis, ours=ours, budget=budget, markdown="\n".join(md),
-                    verdict=f"NL < LL: {v_nl.label}; diversity vs error: {v_div.label}")
+                    verdict=(f"NL < LL: {v_nl.label}; NL improves after 6: {v_nl6.label}; LL flat after 6: "
+                             f"{v_ll6.label}; diversity vs error: {v_div.label}"))
 
 
 def build(ctx: ReportContext) -> list[Artefact]:

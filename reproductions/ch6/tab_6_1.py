@@ -86,12 +86,10 @@ def build(ctx: ReportContext) -> Artefact:
     else:
         csv_rules = []
     v_inactive = verdicts.lower_everywhere({"A": (rel, fix)}, "generation_inactive_frac", "relative", "Fix 5")
-    v_val = verdicts.lower_everywhere({"A": (fix, rel)}, "after_generation_misclassified_val", "Fix 5", "relative")
-    ratio = (rel["after_generation_misclassified_val"].mean() / fix["after_generation_misclassified_val"].mean()
-             if not fix.empty and not rel.empty and fix["after_generation_misclassified_val"].mean() > 0 else float("nan"))
+    v_val = verdicts.lower_by_factor(fix, rel, "after_generation_misclassified_val", "Fix 5", "relative")
     md += ["", f"- Claim \"the relative criterion leaves fewer inactive columns\": {v_inactive}",
-           f"- Claim \"more generation iterations generalise better, by a factor of about two\": {v_val}; "
-           f"validation errors relative / Fix 5 = {ratio:.2f} (thesis 649 / 335 = 1.94)."]
+           f"- Claim \"more generation iterations generalise better, by a factor of about two\": {v_val} "
+           "(thesis: 649 / 335 = 1.94)."]
     files = common.write_rows_csv(ctx, "tab_6_1", csv) + common.write_rows_csv(ctx, "tab_6_1_stop_rules", csv_rules)
     ours = (f"inactive {common.fmt_ms(fix['generation_inactive_frac'], 2, n=False)} vs "
             f"{common.fmt_ms(rel['generation_inactive_frac'], 2, n=False)}; val "

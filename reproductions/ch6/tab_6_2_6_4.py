@@ -131,14 +131,34 @@ def build(ctx: ReportContext) -> list[Artefact]:
                                  ("NL variant", nl, {**r.get("NL", {}), "runs": 10})], r.get("initial", {}),
                            key.lower().replace(" ", "_").replace(".", "_"))
         v = verdicts.nl_beats_ll(_cat(ll, nl))
+        v_init, v_gen = _improvement_verdicts(nl)
         md += (f"\n\nData: {common.env_label(ctx, env)}, {common.data_label(_cat(ll, nl))}; at most 10 refinement "
                "iterations, stopped earlier by (6.13) with ε = 1e-3 (the thesis does not state its refinement length).\n\n"
                + _baseline_rows(ctx, env, nl)
                + f"\n\n- Claim \"NL leads to fewer misclassifications than LL\" on this problem: {v}"
-               + f"\n- Over both problems: {verdict_all}")
+               + f"\n- Over both problems: {verdict_all}"
+               + f"\n- Implied claim \"the final ensemble beats its initial learner\" (NL): {v_init}"
+               + f"\n- Implied claim \"the refinement phase improves on the generation phase's ensemble\" (NL): {v_gen}")
         arts.append(Artefact(fid, title, status, files=files, thesis=thesis,
                              ours=(f"val LL {common.fmt_ms(ll['misclassified_val'], 0, n=False)} vs NL "
                                    f"{common.fmt_ms(nl['misclassified_val'], 0, n=False)} of "
                                    f"{int(_cat(ll, nl)['n_val'].iloc[0])}"),
-                             budget=common.budget_of(_cat(ll, nl)), markdown=md, verdict=v.label))
+                             budget=common.budget_of(_cat(ll, nl)), markdown=md,
+                             verdict=f"NL < LL: {v.label}; ensemble < initial learner: {v_init.label}"))
     return arts
+
+
+def _improvement_verdicts(nl: pd.DataFrame) -> tuple[verdicts.Verdict, verdicts.Verdict]:
+    """The thesis's tables imply that DDA's final ensemble makes fewer validation errors than the
+    initial learner (its rows "Initial nr." against the last) and than the ensemble the generation
+    phase leaves (what the refinement phase is for); both checked per run, paired."""
+    metric = "validation errors"
+
+    def as_metric(col):
+        return nl.assign(**{metric: nl[col]}) if col in nl else nl.iloc[0:0]
+    final = as_metric("misclassified_val")
+    v_init = verdicts.lower_everywhere({"NL": (final, as_metric("initial_misclassified_val"))}, metric,
+                                       "final ensemble", "initial learner")
+    v_gen = verdicts.lower_everywhere({"NL": (final, as_metric("after_generation_misclassified_val"))}, metric,
+                                      "final ensemble", "after generation")
+    return v_init, v_gen

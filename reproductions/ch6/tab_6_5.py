@@ -32,13 +32,21 @@ def build(ctx: ReportContext) -> Artefact:
         rows.append([f"{nu:g}", common.fmt_thesis(t.get("misclassified_train"), tr), common.fmt_count(d["misclassified_train"], n_tr),
                      common.fmt_thesis(t.get("misclassified_val"), tv), common.fmt_count(d["misclassified_val"], n_va),
                      common.fmt_thesis(t.get("time_s"), None, 1), common.fmt_ms(d["dda_time_s"], 1, n=False),
-                     common.fmt_ms(d["active_set_size"], 0, n=False)])
+                     common.fmt_ms(d["active_set_size"], 0, n=False),
+                     common.fmt_ms(d["n_refinement_iters"], 1, n=False) if "n_refinement_iters" in d else "—"])
         m, s, k = common.mean_std(d["misclassified_val"])
         csv.append({"nu": nu, "thesis_val_mean": (t.get("misclassified_val") or [None])[0], "val_mean": m, "val_std": s,
                     "runs": k, "n_val": n_va, "time_mean": common.mean_std(d["dda_time_s"])[0]})
     header = ["ν", "thesis: train", "this run: train", "thesis: val.", "this run: val.", "thesis: time (s)",
-              "this run: time (s)", "this run: |R| at the end"]
+              "this run: time (s)", "this run: |R| at the end", "this run: refinement iterations"]
     v = verdicts.nu_band_best(recs.assign(nu=recs["nu"].astype(float)))
+    stopped = []  # nu whose refinement phase (6.13) ended at once in every run
+    if "n_refinement_iters" in recs:
+        for nu, d in recs.assign(nu=recs["nu"].astype(float)).groupby("nu"):
+            if (d["n_refinement_iters"] == 0).all():
+                stopped.append(f"{nu:g}")
+    stop_note = (f" At ν = {', '.join(stopped)} the first refinement learner already failed (6.13) in every run, so "
+                 "those rows are the generation phase's ensemble." if stopped else "")
     # plot: validation error rate against nu
     plotting.style()
     fig, ax = plt.subplots(figsize=(5, 3.2))
@@ -56,7 +64,8 @@ def build(ctx: ReportContext) -> Artefact:
     files = plotting.save(fig, ctx.figures_dir / "tab_6_5_nu")
     files += common.write_rows_csv(ctx, "tab_6_5", csv)
     md = (common.md_table(header, rows)
-          + f"\n\nData: {common.env_label(ctx, common.HARD)}, {common.data_label(recs)}. The grey band marks 0.5–0.7.\n\n"
+          + f"\n\nData: {common.env_label(ctx, common.HARD)}, {common.data_label(recs)}. The grey band marks 0.5–0.7. "
+          + "Refinement iterations: at most 10, fewer where the LPBoost criterion (6.13) stopped the run." + stop_note + "\n\n"
           + f"- Claim \"ν around 0.5–0.7 is best\": {v}")
     best = m.idxmin()
     return Artefact("Tab 6.5", title, status, files=files, thesis=thesis,

@@ -109,6 +109,28 @@ def higher_everywhere(groups, metric, what_a, what_b) -> Verdict:
     return better_everywhere(groups, metric, what_a, what_b, lower_is_better=False)
 
 
+def lower_by_factor(a: pd.DataFrame, b: pd.DataFrame, metric: str, what_a: str, what_b: str,
+                    band: tuple[float, float] = ABOUT_TWICE) -> Verdict:
+    """Claim: ``metric`` is lower for a than for b, by a factor mean(b) / mean(a) inside ``band``.
+
+    Direction and size are judged apart: the direction as in :func:`lower_everywhere` (mean and most
+    seed pairs); a right direction with a factor outside the band is "partly supported".
+    """
+    c = compare_lower(a, b, metric)
+    if c is None:
+        return Verdict("no data", f"runs of both {what_a} and {what_b} are needed")
+    factor = c.mean_b / c.mean_a if c.mean_a > 0 else float("inf")
+    text = (f"mean {metric} {c.mean_a:.1f} ({what_a}) vs {c.mean_b:.1f} ({what_b}), {what_a} lower in {c.wins}/{c.pairs} "
+            f"paired runs; factor {what_b}/{what_a} {factor:.2f} (claimed: {band[0]}–{band[1]})")
+    if c.a_better and c.majority:
+        label = "supported" if band[0] <= factor <= band[1] else "partly supported (lower, factor off)"
+    elif c.b_at_least_as_good:
+        label = "not supported"
+    else:
+        label = "mixed"
+    return _finish(label, text, min(c.n_a, c.n_b))
+
+
 def nl_beats_ll(runs: pd.DataFrame, metric: str = "misclassified_val") -> Verdict:
     """Tables 6.3/6.4: NL has fewer validation errors than LL on every problem.
 
@@ -225,3 +247,39 @@ def diversity_grows_as_error_falls(curves: pd.DataFrame, diversity: str = "diver
         return Verdict("no data", "; ".join(parts))
     label = labels[0] if len(set(labels)) == 1 else "mixed"
     return _finish(label, "; ".join(parts), n_min)
+
+
+def improves_after(curves: pd.DataFrame, start: int, error: str = "misclassified_val") -> dict[str, Comparison]:
+    """Per group (``variant``): the error at refinement iteration ``start`` against the error at the
+    last one, paired by run. ``Comparison.a_better`` means the last is lower (still improving).
+
+    ``curves``: refinement rows with columns ``variant``, ``run``, ``iteration`` and ``error``.
+    """
+    out = {}
+    for var, c in curves.groupby("variant"):
+        first, last = [], []
+        for _, r in c.groupby("run"):
+            r = r.sort_values("iteration")
+            at = r[r["iteration"] == start]
+            if at.empty or r["iteration"].iloc[-1] <= start:
+                continue
+            first.append(float(at[error].iloc[0]))
+            last.append(float(r[error].iloc[-1]))
+        if first:
+            f, l_ = np.array(first), np.array(last)
+            out[var] = Comparison(float(l_.mean()), float(f.mean()), len(l_), len(f), int((l_ < f).sum()), len(f))
+    return out
+
+
+def keeps_improving(comp: Comparison | None, start: int, expect: bool, what: str) -> Verdict:
+    """Claim: after iteration ``start`` the error still falls (``expect`` True) or no longer does (False)."""
+    if comp is None:
+        return Verdict("no data", f"no {what} run reaches iteration {start}")
+    text = (f"{what}: validation errors {comp.mean_b:.1f} at refinement iteration {start} vs {comp.mean_a:.1f} at the last, "
+            f"lower at the last in {comp.wins}/{comp.pairs} runs")
+    falls = comp.a_better and comp.majority
+    flat = not comp.a_better and comp.wins <= comp.pairs / 2
+    label = ("supported" if falls else "not supported" if flat else "mixed") if expect else \
+            ("supported" if flat else "not supported" if falls else "mixed")
+    return _finish(label, text, comp.n_a)
+

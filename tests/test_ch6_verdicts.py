@@ -1,0 +1,94 @@
+"""Chapter 6 claim rules: each verdict follows the records, in both directions."""
+
+import numpy as np
+import pandas as pd
+
+from reproductions.ch6 import verdicts
+from reproductions.ch6.fig_6_3_6_4 import refinement_course, refinement_learners
+
+
+def _runs(values, **cols):
+    return pd.DataFrame({"seed": range(len(values)), "misclassified_val": values, **cols})
+
+
+def test_lower_by_factor_separates_direction_from_size():
+    fix, rel = _runs([100, 110, 90]), _runs([200, 230, 170])
+    assert verdicts.lower_by_factor(fix, rel, "misclassified_val", "fix", "rel").label == "supported"
+    close = _runs([105, 115, 95])
+    v = verdicts.lower_by_factor(fix, close, "misclassified_val", "fix", "rel")
+    assert v.label == "partly supported (lower, factor off)" and "1.05" in v.text
+    assert verdicts.lower_by_factor(rel, fix, "misclassified_val", "rel", "fix").label == "not supported"
+    assert verdicts.lower_by_factor(fix.iloc[:2], rel.iloc[:2], "misclassified_val", "a", "b").label.startswith(
+        "inconclusive: ")
+    assert verdicts.lower_by_factor(fix.iloc[0:0], rel, "misclassified_val", "a", "b").label == "no data"
+
+
+def test_nl_beats_ll_needs_every_problem():
+    runs = pd.concat([
+        _runs([90, 95, 99], env="A", variant="NL"), _runs([100, 100, 100], env="A", variant="LL"),
+        _runs([300, 310, 305], env="B", variant="NL"), _runs([290, 300, 295], env="B", variant="LL")])
+    assert verdicts.nl_beats_ll(runs).label == "mixed"
+    assert verdicts.nl_beats_ll(runs[runs["env"] == "A"]).label == "supported"
+    assert verdicts.nl_beats_ll(runs[runs["env"] == "B"]).label == "not supported"
+
+
+def test_generation_phase_time_ratio():
+    with_gen = _runs([90, 95, 99], dda_time_s=[40.0, 40, 40])
+    without = _runs([100, 100, 100], dda_time_s=[20.0, 20, 20])
+    assert verdicts.generation_phase_helps(with_gen, without).label == "supported"
+    slow = with_gen.assign(dda_time_s=100.0)
+    assert verdicts.generation_phase_helps(slow, without).label.startswith("partly supported")
+
+
+def test_nu_band_best_reads_the_lowest_mean():
+    runs = pd.DataFrame({"nu": [0.1] * 3 + [0.5] * 3 + [1.0] * 3,
+                         "misclassified_val": [300, 310, 320, 250, 255, 260, 280, 270, 290]})
+    assert verdicts.nu_band_best(runs).label == "supported"
+    runs.loc[runs["nu"] == 1.0, "misclassified_val"] = 200
+    assert verdicts.nu_band_best(runs).label == "not supported"
+
+
+def test_ensemble_beats_best_learner_per_run():
+    df = pd.DataFrame({"val_accuracy": [78.0, 77.0, 79.0], "best_learner_val_accuracy": [76.0, 76.5, 77.0]})
+    assert verdicts.ensemble_beats_best_learner({"strong": df}).label == "supported"
+    worse = df.assign(val_accuracy=[0.0, 77.5, 70.0])
+    assert verdicts.ensemble_beats_best_learner({"weak": worse}).label == "not supported"
+
+
+def _curves(errors_by_run, variant="NL", n_gen=2):
+    rows = []
+    for run, errs in enumerate(errors_by_run):
+        for k, e in enumerate(errs):
+            phase = "initial" if k == 0 else "generation" if k <= n_gen else "refinement"
+            rows.append({"variant": variant, "run": f"{variant}{run}", "seed": run, "k": k, "phase": phase,
+                         "iteration": k if k <= n_gen else k - n_gen, "misclassified_val": e, "n_val": 1000,
+                         "n_train": 2000, "diversity_train": 0.1 + 0.01 * k})
+    return pd.DataFrame(rows)
+
+
+def test_improvement_after_iteration_six_and_its_opposite():
+    falling = _curves([[300, 280, 260] + [250 - 5 * i for i in range(10)]] * 3)
+    flat = _curves([[300, 280, 260] + [250] * 6 + [260] * 4] * 3, variant="LL")
+    comps = verdicts.improves_after(pd.concat([falling, flat]).query("phase == 'refinement'"), 6)
+    assert verdicts.keeps_improving(comps["NL"], 6, True, "NL").label == "supported"
+    assert verdicts.keeps_improving(comps["LL"], 6, False, "LL").label == "supported"
+    assert verdicts.keeps_improving(comps["NL"], 6, False, "NL").label == "not supported"
+    assert verdicts.keeps_improving(comps["LL"], 6, True, "LL").label == "not supported"
+    assert verdicts.keeps_improving(None, 6, True, "NL").label == "no data"
+
+
+def test_refinement_course_finds_the_rise_and_the_return():
+    c = _curves([[280, 260, 240, 300, 320, 290, 250, 240, 230]])
+    row = refinement_course(c).iloc[0]
+    assert row["after_generation"] == 24.0 and row["peak"] == 32.0 and row["last"] == 23.0
+    assert row["back_at"] == 5  # refinement iteration 5 is the first at or below 24 %
+    never = refinement_course(_curves([[280, 260, 240, 300, 320]])).iloc[0]
+    assert np.isnan(never["back_at"])
+
+
+def test_refinement_learners_flags_constant_outputs():
+    c = _curves([[280, 260, 240, 300, 320]]).assign(learner_misclassified_train=[500, 600, 700, 1000, 900],
+                                                    learner_misclassified_val=[250, 300, 350, 500, 450],
+                                                    active_set_size=400)
+    out = refinement_learners(c).loc["NL"]
+    assert out["learners"] == 2 and out["constant_share"] == 0.5 and out["train_error"] == 47.5
