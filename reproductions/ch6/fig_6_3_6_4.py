@@ -11,6 +11,8 @@ to read a trend from.
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 import pandas as pd
 
@@ -146,7 +148,7 @@ def _course_text(course: pd.DataFrame) -> tuple[str, dict[str, verdicts.Verdict]
 
 def _build_one(ctx: ReportContext, fid: str, env: str, cur_all: pd.DataFrame, recs: pd.DataFrame) -> Artefact:
     title = f"Misclassification, master objective and diversity per iteration, {common.PAIR_NAME[env]}, 30 refinement iterations"
-    thesis = "; ".join((ctx.reference.get(fid) or {}).get("statements", []))[:160] or "—"
+    thesis = textwrap.shorten("; ".join((ctx.reference.get(fid) or {}).get("statements", [])), 160, placeholder=" …") or "—"
     status = common.status_of(common.coverage(ctx, [EXP], envs=[env]))
     c = cur_all[cur_all["env"] == env] if not cur_all.empty else cur_all
     r = common.sub(recs, env=env)

@@ -83,9 +83,15 @@ def _build_one(ctx: ReportContext, fid: str, recs: pd.DataFrame) -> Artefact:
         md += ["", f"**{len(low)} run(s) end at or below chance** (seeds {', '.join(str(int(s)) for s in low['seed'])}). A point "
                "whose ensemble score is exactly 0 counts as misclassified; learners whose relu output layer has died "
                "predict one class everywhere, and the master problem can weight two such opposite constant learners "
-               "equally, which scores every point 0. This is a finding about the learners, not a gap."]
+               "equally, which scores every point 0 (a run whose every learner has died stays at 50 %). These runs "
+               "are part of the method's outcome with these learners and stay in the verdict; the second reading "
+               "below leaves them out."]
     v = verdicts.ensemble_beats_best_learner({kind: dda})
     md += ["", f"- Claim \"the ensemble is more accurate than its best base learner\" ({kind} learners): {v}"]
+    rest = dda[dda["val_accuracy"].astype(float) > 50.0]
+    if not low.empty and not rest.empty:
+        v_rest = verdicts.ensemble_beats_best_learner({f"{kind}, runs above chance only": rest})
+        md += [f"- The same claim over the {len(rest)} run(s) above chance only: {v_rest}"]
     files = common.write_rows_csv(ctx, fid.lower().replace(" ", "_").replace(".", "_"), csv)
     ours = (f"mean over {len(dda)} runs: best learner val {dda['best_learner_val_accuracy'].astype(float).mean():.1f} %, "
             f"ensemble val {dda['val_accuracy'].astype(float).mean():.1f} %")
