@@ -78,7 +78,8 @@ def time_refinement_iteration(H: np.ndarray, y: np.ndarray, nu: float, n_val: in
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
+    ap.add_argument("--out", type=Path, default=Path("results/bench/master.json"),
+                    help="write the results as JSON here (default: %(default)s)")
     ap.add_argument("--points", type=int, default=10_000)
     ap.add_argument("--learners", type=int, default=40)
     ap.add_argument("--nu", type=float, default=0.2)
