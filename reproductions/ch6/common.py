@@ -41,6 +41,24 @@ def curves(ctx: ReportContext, experiment: str | None = None) -> pd.DataFrame:
     return df
 
 
+def with_generation_end(ctx: ReportContext, experiment: str, runs: pd.DataFrame) -> pd.DataFrame:
+    """``runs`` with ``generation_end_misclassified_{train,val}``: the ensemble the generation phase
+    left (the last curve row before the refinement phase; the initial learner without one), from
+    the runs' curves. Not the records' ``after_generation_*``, which are one refinement iteration
+    later (Table 6.1's definition)."""
+    if runs.empty:
+        return runs
+    cur = curves(ctx, experiment)
+    if cur.empty:
+        return runs
+    pre = cur[cur["phase"] != "refinement"]
+    last = pre.groupby(["algorithm", "env", "seed"], as_index=False).tail(1)
+    last = last[["algorithm", "env", "seed", "misclassified_train", "misclassified_val"]].rename(
+        columns={"misclassified_train": "generation_end_misclassified_train",
+                 "misclassified_val": "generation_end_misclassified_val"})
+    return runs.merge(last, on=["algorithm", "env", "seed"], how="left")
+
+
 def _nan(x) -> bool:
     return isinstance(x, float) and math.isnan(x)
 

@@ -5,8 +5,9 @@
 #
 # Budgets. full = the thesis's run counts (Tables 6.1-6.7: 20, 10, 10, 10, 5, 5 runs) on
 # 10,000 training and 2,000 validation images per problem. quick = 2,000 training and 1,000
-# validation images (a class-stratified subset drawn with the run's seed), 3-6 runs per arm;
-# about 2 hours on 2 cores (128 jobs). smoke = 240/120 images, 1-3 iterations: the pipeline end
+# validation images (a class-stratified subset drawn with the run's seed), 3-6 runs per arm,
+# plus 3 DDA NL runs on Experiment B at the full size (experiment data_size); 131 jobs,
+# estimated 1.9 h on 2 cores, measured 58 min. smoke = 240/120 images, 1-3 iterations: the pipeline end
 # to end in about 2-3 minutes (it runs in the test suite).
 #
 # estimated_seconds (one job, used by --dry-run until records of the same jobs exist) were
@@ -16,8 +17,8 @@
 # 50, dda_nl_nogen 78, dda_nl 91, dda_ll 91, dda_nu07 17 (stopped by (6.13) after 2 refinement
 # learners; other nu take longer), dda_strong 93, bigcnn_strong 204, bagging_t69 129, bagging
 # with Table 6.10 learners about 200, dda_nl_all 105, dda_nl_30 92, dda_ll_30 89. Full-size
-# estimates are 5x the quick ones (5x the images), not measured: one full-size DDA NL run with 2
-# generation and 2 refinement iterations took 162 s.
+# estimates are 5x the quick ones (5x the images); the full-size DDA NL runs of data_size took
+# 108-129 s each (10 refinement iterations), so these are generous.
 chapter: ch6
 title: "DDA: optimising ensemble models via column generation (thesis chapter 6)"
 
@@ -251,6 +252,17 @@ experiments:
       smoke: {seeds: 1, params: {dda_nl_all: {<<: *sd, refinement_iters: 2}}, estimated_seconds: 6}
       quick: {seeds: 3, params: {dda_nl_all: *qd}, estimated_seconds: 110}
       full: {seeds: 10, estimated_seconds: 550}
+  data_size:
+    kind: task
+    description: "Not in the thesis: DDA NL on Experiment B at the thesis's data size (10,000/2,000 images) in the quick profile, to tell what the reduced data does to Table 6.4's NL column (full: ll_nl is at this size already)"
+    algorithms: [dda_nl]
+    envs: [cifar10-3v2]
+    thesis_ids: ["Tab 6.4"]
+    profiles:
+      # smoke: twice the smoke images, so that the report's side-by-side section is exercised
+      smoke: {seeds: 1, params: {dda_nl: {n_train: 480, n_val: 240, refinement_iters: 2}}, estimated_seconds: 10}
+      # measured on this machine, 2 jobs at a time: 108-129 s a run (10 refinement iterations)
+      quick: {seeds: 3, estimated_seconds: 125}
   refine30:
     kind: task
     description: "Figures 6.3 (Experiment A) and 6.4 (Experiment B): misclassification, master objective and diversity over 30 fixed refinement iterations, NL and LL"

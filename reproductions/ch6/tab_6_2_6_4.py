@@ -131,14 +131,25 @@ def build(ctx: ReportContext) -> list[Artefact]:
                                  ("NL variant", nl, {**r.get("NL", {}), "runs": 10})], r.get("initial", {}),
                            key.lower().replace(" ", "_").replace(".", "_"))
         v = verdicts.nl_beats_ll(_cat(ll, nl))
-        v_init, v_gen = _improvement_verdicts(nl)
+        v_init, v_gen = _improvement_verdicts(common.with_generation_end(ctx, "ll_nl", nl))
+        t_init = (r.get("initial") or {}).get("misclassified_val")
+        init_note = ""
+        if t_init and not nl.empty and "initial_misclassified_val" in nl:
+            pt = 100 * t_init[0] / common.THESIS_SIZES[1]
+            po = 100 * nl["initial_misclassified_val"].mean() / nl["n_val"].iloc[0]
+            gap = ("a learner near chance" if pt >= 40 else "a far weaker learner than this run's" if pt > 1.5 * po
+                   else "a learner of about this run's strength")
+            init_note = (f" (the thesis's initial learner misclassifies {pt:.1f} % of its validation set, this run's "
+                         f"{po:.1f} %: the thesis's ensemble is measured against {gap})")
+        size_md = _data_size_section(ctx, env, nl)
         md += (f"\n\nData: {common.env_label(ctx, env)}, {common.data_label(_cat(ll, nl))}; at most 10 refinement "
                "iterations, stopped earlier by (6.13) with ε = 1e-3 (the thesis does not state its refinement length).\n\n"
                + _baseline_rows(ctx, env, nl)
                + f"\n\n- Claim \"NL leads to fewer misclassifications than LL\" on this problem: {v}"
                + f"\n- Over both problems: {verdict_all}"
-               + f"\n- Implied claim \"the final ensemble beats its initial learner\" (NL): {v_init}"
-               + f"\n- Implied claim \"the refinement phase improves on the generation phase's ensemble\" (NL): {v_gen}")
+               + f"\n- Implied claim \"the final ensemble beats its initial learner\" (NL): {v_init}{init_note}"
+               + f"\n- Implied claim \"the refinement phase improves on the generation phase's ensemble\" (NL): {v_gen}"
+               + size_md)
         arts.append(Artefact(fid, title, status, files=files, thesis=thesis,
                              ours=(f"val LL {common.fmt_ms(ll['misclassified_val'], 0, n=False)} vs NL "
                                    f"{common.fmt_ms(nl['misclassified_val'], 0, n=False)} of "
@@ -159,6 +170,40 @@ def _improvement_verdicts(nl: pd.DataFrame) -> tuple[verdicts.Verdict, verdicts.
     final = as_metric("misclassified_val")
     v_init = verdicts.lower_everywhere({"NL": (final, as_metric("initial_misclassified_val"))}, metric,
                                        "final ensemble", "initial learner")
-    v_gen = verdicts.lower_everywhere({"NL": (final, as_metric("after_generation_misclassified_val"))}, metric,
-                                      "final ensemble", "after generation")
+    v_gen = verdicts.lower_everywhere({"NL": (final, as_metric("generation_end_misclassified_val"))}, metric,
+                                      "final ensemble", "end of generation phase")
     return v_init, v_gen
+
+
+SIZE_EXP = "data_size"
+SIZE_ROWS = [("initial learner", "initial_misclassified_val"),
+             ("ensemble at the end of the generation phase", "generation_end_misclassified_val"),
+             ("one refinement iteration later (Table 6.1's \"after generation\")", "after_generation_misclassified_val"),
+             ("final ensemble", "misclassified_val"),
+             ("best single learner of the ensemble (by val.)", "best_learner_misclassified_val")]
+
+
+def _data_size_section(ctx, env: str, nl: pd.DataFrame) -> str:
+    """DDA NL of this table beside the same runs at another data size (experiment ``data_size``,
+    in the quick profile at the thesis's 10,000/2,000 images), with the implied claims there."""
+    big = common.with_generation_end(ctx, SIZE_EXP, common.sub(common.records(ctx, SIZE_EXP), "dda_nl", env))
+    nl = common.with_generation_end(ctx, "ll_nl", nl)
+    if big.empty or nl.empty:
+        return ""
+    sizes = lambda df: f"{int(df['n_train'].iloc[0])}/{int(df['n_val'].iloc[0])}"  # noqa: E731
+    if sizes(big) == sizes(nl):
+        return ""
+    header = ["validation misclassified", f"this table ({sizes(nl)} images, {len(nl)} runs)",
+              f"`{SIZE_EXP}` ({sizes(big)} images, {len(big)} runs)"]
+    rows = [[name] + [common.fmt_count(df[m], int(df["n_val"].iloc[0])) if m in df else "—" for df in (nl, big)]
+            for name, m in SIZE_ROWS]
+    rows.append(["refinement iterations"] + [common.fmt_ms(df["n_refinement_iters"], 1, n=False)
+                                             if "n_refinement_iters" in df else "—" for df in (nl, big)])
+    rows.append(["time (s)"] + [common.fmt_ms(df["dda_time_s"], 1, n=False) for df in (nl, big)])
+    v_init, v_gen = _improvement_verdicts(big)
+    return ("\n\nThe same DDA NL runs at another data size (not in the thesis: experiment `data_size`, "
+            f"{common.data_label(big)}), to tell what the reduced data does to the column above:\n\n"
+            + common.md_table(header, rows)
+            + f"\n\n- At {sizes(big)} images, implied claim \"the final ensemble beats its initial learner\": {v_init}"
+            + f"\n- At {sizes(big)} images, implied claim \"the refinement phase improves on the generation phase's "
+              f"ensemble\": {v_gen}")
