@@ -92,3 +92,13 @@ def test_refinement_learners_flags_constant_outputs():
                                                     active_set_size=400)
     out = refinement_learners(c).loc["NL"]
     assert out["learners"] == 2 and out["constant_share"] == 0.5 and out["train_error"] == 47.5
+
+
+def test_diversity_trend_note_reports_how_diversity_follows_the_iteration():
+    from reproductions.ch6.fig_6_3_6_4 import _diversity_trend_note
+
+    rising = _curves([[300, 280, 260, 250, 240, 230, 220]]).query("phase == 'refinement'")
+    assert "NL +1.00" in _diversity_trend_note(rising)
+    falling = rising.assign(diversity_train=rising["diversity_train"].to_numpy()[::-1])
+    assert "NL -1.00" in _diversity_trend_note(falling)
+    assert _diversity_trend_note(rising.iloc[0:0]) == ""

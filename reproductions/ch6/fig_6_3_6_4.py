@@ -146,6 +146,21 @@ def _course_text(course: pd.DataFrame) -> tuple[str, dict[str, verdicts.Verdict]
     return "; ".join(parts), vs
 
 
+def _diversity_trend_note(ref_rows: pd.DataFrame) -> str:
+    """How far average diversity simply follows the iteration count (median Spearman rho per variant)."""
+    parts = []
+    for var, c in ref_rows.groupby("variant"):
+        rhos = [verdicts.spearman(r["iteration"].to_numpy(), r["diversity_train"].to_numpy()) for _, r in c.groupby("run")]
+        rhos = [x for x in rhos if x == x]
+        if rhos:
+            parts.append(f"{var} {np.median(rhos):+.2f}")
+    if not parts:
+        return ""
+    return (". Average diversity against the iteration count itself: median Spearman ρ " + ", ".join(parts)
+            + "; where it is near +1, the diversity–error correlation is the error's trend over iterations as much "
+              "as a link between the two")
+
+
 def _build_one(ctx: ReportContext, fid: str, env: str, cur_all: pd.DataFrame, recs: pd.DataFrame) -> Artefact:
     title = f"Misclassification, master objective and diversity per iteration, {common.PAIR_NAME[env]}, 30 refinement iterations"
     thesis = textwrap.shorten("; ".join((ctx.reference.get(fid) or {}).get("statements", [])), 160, placeholder=" …") or "—"
@@ -187,7 +202,8 @@ def _build_one(ctx: ReportContext, fid: str, env: str, cur_all: pd.DataFrame, re
           *(f"- Implied claim \"the refinement phase improves on the generation phase's ensemble\" ({var}): {v}"
             for var, v in sorted(v_course.items())),
           f"- Claim \"NL ends with fewer validation errors than LL\": {v_nl}",
-          f"- Claim \"diversity grows as the error falls\" (refinement iterations): {v_div}"]
+          f"- Claim \"diversity grows as the error falls\" (refinement iterations): {v_div}"
+          + _diversity_trend_note(ref_rows)]
     csv = (c[["algorithm", "seed", "phase", "iteration", "k", "misclassified_train", "misclassified_val", "master_objective",
               "diversity_train", "diversity_val", "n_train", "n_val"]].to_dict("records")
            if {"n_train", "n_val"} <= set(c.columns) else [])
