@@ -6,9 +6,9 @@
 # Budgets. full = the thesis's run counts (Tables 6.1-6.7: 20, 10, 10, 10, 5, 5 runs) on
 # 10,000 training and 2,000 validation images per problem. quick = 2,000 training and 1,000
 # validation images (a class-stratified subset drawn with the run's seed), 3-6 runs per arm,
-# plus 3 DDA NL runs on Experiment B at the full size (experiment data_size); 131 jobs,
-# estimated 1.9 h on 2 cores, measured 58 min. smoke = 240/120 images, 1-3 iterations: the pipeline end
-# to end in about 2-3 minutes (it runs in the test suite).
+# plus 5 DDA NL runs on Experiment B at the full size (experiment data_size); 141 jobs,
+# estimated 2.1 h on 2 cores from the table below, measured 65 min. smoke = 240/120 images,
+# 1-3 iterations: the pipeline end to end in about 2-3 minutes (it runs in the test suite).
 #
 # estimated_seconds (one job, used by --dry-run until records of the same jobs exist) were
 # measured with `python -m reproductions.ch6.timing quick --only <experiment>/<method>` on this
@@ -18,7 +18,7 @@
 # learners; other nu take longer), dda_strong 93, bigcnn_strong 204, bagging_t69 129, bagging
 # with Table 6.10 learners about 200, dda_nl_all 105, dda_nl_30 92, dda_ll_30 89. Full-size
 # estimates are 5x the quick ones (5x the images); the full-size DDA NL runs of data_size took
-# 108-129 s each (10 refinement iterations), so these are generous.
+# 103-129 s each (10 refinement iterations), so these are generous.
 chapter: ch6
 title: "DDA: optimising ensemble models via column generation (thesis chapter 6)"
 
@@ -261,8 +261,8 @@ experiments:
     profiles:
       # smoke: twice the smoke images, so that the report's side-by-side section is exercised
       smoke: {seeds: 1, params: {dda_nl: {n_train: 480, n_val: 240, refinement_iters: 2}}, estimated_seconds: 10}
-      # measured on this machine, 2 jobs at a time: 108-129 s a run (10 refinement iterations)
-      quick: {seeds: 3, estimated_seconds: 125}
+      # measured on this machine, 2 jobs at a time: 103-129 s a run (10 refinement iterations)
+      quick: {seeds: 5, estimated_seconds: 125}
   refine30:
     kind: task
     description: "Figures 6.3 (Experiment A) and 6.4 (Experiment B): misclassification, master objective and diversity over 30 fixed refinement iterations, NL and LL"
@@ -271,5 +271,5 @@ experiments:
     thesis_ids: ["Fig 6.3", "Fig 6.4"]
     profiles:
       smoke: {seeds: 1, params: {dda_nl_30: {<<: *sd, refinement_iters: 3}, dda_ll_30: {<<: *sd, refinement_iters: 3}}, estimated_seconds: 6}
-      quick: {seeds: 3, params: {dda_nl_30: *qd, dda_ll_30: *qd}, estimated_seconds: 90}
+      quick: {seeds: 5, params: {dda_nl_30: *qd, dda_ll_30: *qd}, estimated_seconds: 90}
       full: {seeds: 3, estimated_seconds: 450}
