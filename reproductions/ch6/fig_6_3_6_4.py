@@ -140,9 +140,8 @@ def _course_text(course: pd.DataFrame) -> tuple[str, dict[str, verdicts.Verdict]
                 if len(back) else f"never back at or below it in {len(d)} runs")
         parts.append(f"{var}: {d['after_generation'].mean():.1f} % after the generation phase, highest "
                      f"{d['peak'].mean():.1f} % during refinement, {d['last'].mean():.1f} % at the end; {when}")
-        metric = "validation error (%)"
-        a, b = d.assign(**{metric: d["last"]}), d.assign(**{metric: d["after_generation"]})
-        vs[var] = verdicts.lower_everywhere({var: (a, b)}, metric, "end of refinement", "end of generation")
+        vs[var] = verdicts.column_lower(d, "last", "after_generation", "validation error (%)", "end of refinement",
+                                        "end of generation", var)
     return "; ".join(parts), vs
 
 

@@ -131,7 +131,8 @@ def build(ctx: ReportContext) -> list[Artefact]:
                                  ("NL variant", nl, {**r.get("NL", {}), "runs": 10})], r.get("initial", {}),
                            key.lower().replace(" ", "_").replace(".", "_"))
         v = verdicts.nl_beats_ll(_cat(ll, nl))
-        v_init, v_gen = _improvement_verdicts(common.with_generation_end(ctx, "ll_nl", nl))
+        nl = common.with_generation_end(ctx, "ll_nl", nl)
+        v_init, v_gen = _improvement_verdicts(nl)
         t_init = (r.get("initial") or {}).get("misclassified_val")
         init_note = ""
         if t_init and not nl.empty and "initial_misclassified_val" in nl:
@@ -162,16 +163,13 @@ def build(ctx: ReportContext) -> list[Artefact]:
 def _improvement_verdicts(nl: pd.DataFrame) -> tuple[verdicts.Verdict, verdicts.Verdict]:
     """The thesis's tables imply that DDA's final ensemble makes fewer validation errors than the
     initial learner (its rows "Initial nr." against the last) and than the ensemble the generation
-    phase leaves (what the refinement phase is for); both checked per run, paired."""
+    phase leaves (what the refinement phase is for); both checked per run, paired. ``nl`` needs
+    :func:`common.with_generation_end`'s columns."""
     metric = "validation errors"
-
-    def as_metric(col):
-        return nl.assign(**{metric: nl[col]}) if col in nl else nl.iloc[0:0]
-    final = as_metric("misclassified_val")
-    v_init = verdicts.lower_everywhere({"NL": (final, as_metric("initial_misclassified_val"))}, metric,
-                                       "final ensemble", "initial learner")
-    v_gen = verdicts.lower_everywhere({"NL": (final, as_metric("generation_end_misclassified_val"))}, metric,
-                                      "final ensemble", "end of generation phase")
+    v_init = verdicts.column_lower(nl, "misclassified_val", "initial_misclassified_val", metric,
+                                   "final ensemble", "initial learner", "NL")
+    v_gen = verdicts.column_lower(nl, "misclassified_val", "generation_end_misclassified_val", metric,
+                                  "final ensemble", "end of generation phase", "NL")
     return v_init, v_gen
 
 
@@ -184,10 +182,10 @@ SIZE_ROWS = [("initial learner", "initial_misclassified_val"),
 
 
 def _data_size_section(ctx, env: str, nl: pd.DataFrame) -> str:
-    """DDA NL of this table beside the same runs at another data size (experiment ``data_size``,
-    in the quick profile at the thesis's 10,000/2,000 images), with the implied claims there."""
+    """DDA NL of this table (``nl``, with :func:`common.with_generation_end`'s columns) beside the same
+    runs at another data size (experiment ``data_size``, in the quick profile at the thesis's
+    10,000/2,000 images), with the implied claims there."""
     big = common.with_generation_end(ctx, SIZE_EXP, common.sub(common.records(ctx, SIZE_EXP), "dda_nl", env))
-    nl = common.with_generation_end(ctx, "ll_nl", nl)
     if big.empty or nl.empty:
         return ""
     sizes = lambda df: f"{int(df['n_train'].iloc[0])}/{int(df['n_val'].iloc[0])}"  # noqa: E731

@@ -105,6 +105,16 @@ def lower_everywhere(groups, metric, what_a, what_b) -> Verdict:
     return better_everywhere(groups, metric, what_a, what_b, lower_is_better=True)
 
 
+def column_lower(runs: pd.DataFrame, col_a: str, col_b: str, metric: str, what_a: str, what_b: str,
+                 group: str) -> Verdict:
+    """Claim: per run, column ``col_a`` is lower than column ``col_b`` of the same row (e.g. the final
+    ensemble's errors against its initial learner's), as :func:`lower_everywhere` over one ``group``;
+    ``metric`` names the quantity in the verdict's text."""
+    def as_metric(col):
+        return runs.assign(**{metric: runs[col]}) if col in runs else runs.iloc[0:0]
+    return lower_everywhere({group: (as_metric(col_a), as_metric(col_b))}, metric, what_a, what_b)
+
+
 def higher_everywhere(groups, metric, what_a, what_b) -> Verdict:
     return better_everywhere(groups, metric, what_a, what_b, lower_is_better=False)
 
