@@ -2,7 +2,9 @@
 
 ``tests/data/ik_end_poses.json`` holds, for fixed random cases, the end configuration of 40 moves
 of the RL-IK env (``ik_iterates`` with the env's options, from a start to a target some way off) and
-of 30 multi-start ``solve_ik`` solves, as computed by the code of commit 4d10d77. The rewrites since
+of 30 multi-start ``solve_ik`` solves. The moves are as computed by the code of commit 4d10d77; the
+solves were regenerated once, when the multi-start seeds changed on purpose (a larger seed table, and
+``q0`` no longer replacing the nearest seed), which changes where a solve ends. The rewrites since
 (fewer array operations per iteration, the same arithmetic) are meant to leave every iterate as it
 was: on the machine that made the file they agree to the last bit. The tolerances allow for another
 platform's last-bit rounding, measured by perturbing the pose Jacobian by 1e-16 relative: env moves

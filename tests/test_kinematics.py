@@ -240,6 +240,41 @@ def test_same_seed_same_solution():
     np.testing.assert_array_equal(a.q, b.q)
 
 
+def test_nearest_seeds_are_the_nearest_table_poses_by_brute_force():
+    from envs.panda import ik
+
+    q_tab = np.random.default_rng(20250).uniform(K.Q_MIN, K.Q_MAX, size=(ik.SEED_TABLE_SIZE, 7))
+    T_tab = K.forward_kinematics(q_tab)
+    _, targets = _reachable_targets(5, 21)
+    seeds = ik.nearest_seeds(targets, 7)
+    assert seeds.shape == (5, 7, 7)
+    for target, found in zip(targets, seeds):
+        # the distance the search stands for, computed here without the k-d tree
+        dist = np.sqrt(
+            np.sum((T_tab[:, :3, 3] - target[:3, 3]) ** 2, axis=1)
+            + np.sum((T_tab[:, :3, :3] - target[:3, :3]) ** 2, axis=(1, 2)) * (0.2**2 / 2)
+        )
+        np.testing.assert_array_equal(found, q_tab[np.argsort(dist, kind="stable")[:7]])
+    # more starts than the table holds go round it again
+    assert ik.nearest_seeds(targets[:1], ik.SEED_TABLE_SIZE + 3).shape == (1, ik.SEED_TABLE_SIZE + 3, 7)
+
+
+def test_a_solve_that_converges_from_its_first_starts_draws_no_random_number():
+    _, targets = _reachable_targets(1, 22)
+    gen = np.random.default_rng(3)
+    before = gen.bit_generator.state
+    res = K.solve_ik(targets[0], rng=gen)
+    assert res.success and res.restarts == 0
+    assert gen.bit_generator.state == before
+    # a solve that does restart draws from the generator it was given
+    target = np.eye(4)
+    target[:3, 3] = [2.0, 0.0, 0.5]
+    K.solve_ik(target, restarts=1, rng=gen)
+    assert gen.bit_generator.state != before
+    with pytest.raises(ValueError, match="seed must be an integer"):
+        K.solve_ik(targets[0], seed="7")  # checked before any solving, as before
+
+
 def test_start_outside_limits_is_projected():
     _, targets = _reachable_targets(1, 14)
     res = K.solve_ik(targets[0], K.Q_MAX + 0.5, seed=6)

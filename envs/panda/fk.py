@@ -40,7 +40,9 @@ blocks the IK solver shares with this module.
 
 from __future__ import annotations
 
+import functools
 import math
+from typing import Callable
 
 import numpy as np
 
@@ -129,12 +131,7 @@ def as_joints(q, name: str = "q") -> tuple[np.ndarray, bool]:
 
 def _check_rotation(R: np.ndarray, name: str) -> None:
     err = np.abs(R @ R.transpose(0, 2, 1) - _IDENTITY[:3, :3]).max(axis=(-2, -1))
-    # det R = row0 . (row1 x row2), spelled out because np.cross and np.linalg.det are slow on tiny arrays
-    det = (
-        R[:, 0, 0] * (R[:, 1, 1] * R[:, 2, 2] - R[:, 1, 2] * R[:, 2, 1])
-        - R[:, 0, 1] * (R[:, 1, 0] * R[:, 2, 2] - R[:, 1, 2] * R[:, 2, 0])
-        + R[:, 0, 2] * (R[:, 1, 0] * R[:, 2, 1] - R[:, 1, 1] * R[:, 2, 0])
-    )
+    det = np.linalg.det(R)
     bad = (err > 1e-6) | (np.abs(det - 1.0) > 1e-6)
     if np.any(bad):
         i = int(np.argmax(bad))
@@ -401,18 +398,32 @@ def is_int(x) -> bool:
     return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
 
 
-def as_rng(rng=None, seed=None) -> np.random.Generator:
+def _check_rng_arguments(rng, seed) -> None:
     if rng is not None and seed is not None:
         raise ValueError("give either rng or seed, not both")
     if rng is None:
         if seed is not None and not is_int(seed):
             raise ValueError(f"seed must be an integer, got {seed!r}")
-        return np.random.default_rng(seed)
+    elif not (isinstance(rng, np.random.Generator) or is_int(rng)):
+        raise ValueError(f"rng must be a numpy Generator or an integer seed, got {rng!r}")
+
+
+def as_rng(rng=None, seed=None) -> np.random.Generator:
+    """A numpy Generator from a Generator (itself), an integer seed given as ``rng`` or ``seed``, or nothing."""
+    _check_rng_arguments(rng, seed)
     if isinstance(rng, np.random.Generator):
         return rng
-    if is_int(rng):
-        return np.random.default_rng(rng)
-    raise ValueError(f"rng must be a numpy Generator or an integer seed, got {rng!r}")
+    return np.random.default_rng(seed if rng is None else rng)
+
+
+def lazy_rng(rng=None, seed=None) -> Callable[[], np.random.Generator]:
+    """:func:`as_rng`'s arguments checked now, its generator made at the first call (the same one after).
+
+    Constructing a Generator costs about as much as an IK iteration, and a solve that
+    converges from its first starts draws no random number at all.
+    """
+    _check_rng_arguments(rng, seed)
+    return functools.cache(lambda: as_rng(rng, seed))
 
 
 def random_configurations(n: int, rng=None) -> np.ndarray:

@@ -59,12 +59,12 @@ class Targets:
         return sub
 
 
-def evaluate(target: Targets, q: np.ndarray, residual: str):
-    """Everything one IK iteration needs at configurations ``q`` (N, 7).
+def residuals(target: Targets, q: np.ndarray, residual: str):
+    """The residual of one IK iteration at configurations ``q`` (N, 7), without its Jacobian.
 
-    Returns the residual ``e = p* - p(theta)`` (N, 6), the Jacobian J of ``p``
-    (so that e changes by about -J dtheta), the squared residual norm, the
-    position error [m], the geodesic orientation error [rad] and the flange poses.
+    Returns the residual ``e = p* - p(theta)`` (N, 6), the squared residual norm, the
+    position error [m], the geodesic orientation error [rad], the flange poses and the
+    frames of the chain (for :func:`jacobian`).
     """
     frames = chain_frames(q)
     T = frames[:, -1]
@@ -76,16 +76,31 @@ def evaluate(target: Targets, q: np.ndarray, residual: str):
     angle = np.arctan2(0.5 * np.sqrt(_einsum("ni,ni->n", vee, vee)), c)
     if residual == "euler":
         # eq. (4.4) pose-vector difference, angles wrapped so that -pi and pi coincide
-        rpy = euler_from_rotation(R)
-        e[:, 3:] = wrap_angle(target.rpy - rpy)
-        J = pose_jacobian_from_frames(frames)
+        e[:, 3:] = wrap_angle(target.rpy - euler_from_rotation(R))
     else:
         e[:, 3:] = rotation_log(R_err, vee, c, angle)
-        J = geometric_jacobian_from_frames(frames)
     cost = _einsum("ni,ni->n", e, e)
     pos_err = np.sqrt(_einsum("ni,ni->n", e[:, :3], e[:, :3]))
-    return e, J, cost, pos_err, angle, T
+    return e, cost, pos_err, angle, T, frames
 
+
+def jacobian(frames: np.ndarray, residual: str) -> np.ndarray:
+    """The Jacobian J of ``p`` for :func:`residuals`' frames: ``e`` changes by about ``-J dtheta``.
+
+    The analytic ``J_p`` of eq. (4.4) for the ``"euler"`` residual, the geometric one for ``"rotation"``.
+    """
+    return pose_jacobian_from_frames(frames) if residual == "euler" else geometric_jacobian_from_frames(frames)
+
+
+def evaluate(target: Targets, q: np.ndarray, residual: str):
+    """Everything one IK iteration needs at configurations ``q`` (N, 7).
+
+    Returns the residual ``e = p* - p(theta)`` (N, 6), the Jacobian J of ``p``
+    (so that e changes by about -J dtheta), the squared residual norm, the
+    position error [m], the geodesic orientation error [rad] and the flange poses.
+    """
+    e, cost, pos_err, angle, T, frames = residuals(target, q, residual)
+    return e, jacobian(frames, residual), cost, pos_err, angle, T
 
 
 _DEFAULT_DAMPING = {"lm": 1e-3, "levenberg": 1e-3, "gauss-newton": 0.0}
