@@ -89,7 +89,12 @@ def load_curves(results_root: Path, profile: str, chapter: str, experiment: str 
             df[key] = meta[key]
         df["state"] = rec.state()
         frames.append(df)
-    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    if not frames:
+        return pd.DataFrame()
+    # A column that is empty in one curve (a metric that record never logged) is left out of that
+    # frame before concatenating, as pandas asks, and every column comes back in its first-seen order.
+    columns = list(dict.fromkeys(c for f in frames for c in f.columns))
+    return pd.concat([f.dropna(axis=1, how="all") for f in frames], ignore_index=True).reindex(columns=columns)
 
 
 def mean_std_table(df: pd.DataFrame, metric: str, rows: str = "env", cols: str = "algorithm",

@@ -8,7 +8,9 @@ A chapter config (``reproductions/chN/config.yaml``) has these top-level keys:
     Name → ``{algo, policy, hyperparams, env_hyperparams, env_kwargs, label, source}``: ``algo`` names a
     class in :data:`harness.algorithms.ALGORITHMS`; ``hyperparams`` are its constructor arguments
     (checked against its signature); ``env_hyperparams`` override them per env; ``env_kwargs`` are
-    merged into the kwargs of every env it runs on; ``source`` says where the values come from.
+    merged into the kwargs of every env it runs on; ``source`` says where the values come from;
+    ``normalize`` (a mapping of SB3 ``VecNormalize`` options, see :data:`NORMALIZE_OPTIONS`) wraps
+    its training env in running observation/reward normalisation, as rl-baselines3-zoo's ``normalize``.
 ``searches``
     Name → a random search over hyperparameters and env kwargs that expands into algorithm entries
     (``<name>_t00``, ...), see :mod:`harness.search`; an experiment may list the search's name.
@@ -49,7 +51,17 @@ KINDS = ("rl", "task")
 
 CHAPTER_KEYS = {"chapter", "title", "algorithms", "envs", "experiments", "normalisation", "reference", "notes", "searches"}
 ALGORITHM_KEYS = {"algo", "policy", "hyperparams", "env_hyperparams", "env_kwargs", "label", "source", "entry", "params",
-                  "search"}
+                  "search", "normalize"}
+# The options of stable_baselines3's VecNormalize that an algorithm's ``normalize`` may set, with what
+# each accepts (norm_obs_keys, for dict observations, is left out: no env of this project has them).
+NORMALIZE_OPTIONS: dict[str, str] = {
+    "norm_obs": "true or false: normalise observations by their running mean and variance",
+    "norm_reward": "true or false: scale rewards by the running variance of the discounted return",
+    "clip_obs": "a number > 0: normalised observations are clipped to [-clip_obs, clip_obs]",
+    "clip_reward": "a number > 0: normalised rewards are clipped to [-clip_reward, clip_reward]",
+    "gamma": "a number in (0, 1]: the discount of the return whose variance scales the rewards",
+    "epsilon": "a number > 0: added to the variance before dividing",
+}
 ENV_KEYS = {"kwargs", "label", "entry_point"}
 EXPERIMENT_KEYS = {"kind", "description", "algorithms", "envs", "thesis_ids", "profiles"}
 
@@ -179,6 +191,27 @@ def _check_keys(where: str, got: dict[str, Any], accepted: set[str]) -> None:
             raise unknown(f"key in {where}:", key, sorted(accepted))
 
 
+def check_normalize(value: Any, where: str) -> None:
+    """An algorithm's ``normalize``: absent, or a mapping of :data:`NORMALIZE_OPTIONS` with valid values."""
+    if value is None:
+        return
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where}: normalize must be a mapping of VecNormalize options "
+                          f"({', '.join(NORMALIZE_OPTIONS)}), got {value!r}")
+    for key, v in value.items():
+        if key not in NORMALIZE_OPTIONS:
+            raise unknown(f"normalize option of {where}:", key, list(NORMALIZE_OPTIONS))
+        number = isinstance(v, (int, float)) and not isinstance(v, bool)
+        if key in ("norm_obs", "norm_reward"):
+            ok = isinstance(v, bool)
+        elif key == "gamma":
+            ok = number and 0 < v <= 1
+        else:
+            ok = number and v > 0 and v != float("inf")
+        if not ok:
+            raise ConfigError(f"{where}: normalize.{key} must be {NORMALIZE_OPTIONS[key]}; got {v!r}")
+
+
 def load_chapter(chapter: str, path: Path | None = None) -> dict[str, Any]:
     """Read and validate a chapter's config (``reproductions/<chapter>/config.yaml``)."""
     if path is None:
@@ -223,6 +256,7 @@ def validate_chapter(cfg: dict[str, Any], source: str = "config") -> None:
         if not isinstance(spec.get("env_kwargs") or {}, dict):
             raise ConfigError(f"algorithm {name!r}: env_kwargs must be a mapping (merged into its envs' kwargs), "
                               f"got {spec['env_kwargs']!r}")
+        check_normalize(spec.get("normalize"), where=f"algorithm {name!r}")
         for env_id, hp in (spec.get("env_hyperparams") or {}).items():
             if env_id not in envs:
                 raise unknown(f"env in env_hyperparams of {name!r}:", env_id, list(envs))
@@ -415,6 +449,11 @@ def resolve_jobs(chapter_cfg: dict[str, Any], experiment: str, profile: str) -> 
             for key in ("episode_info", "eval_hooks", "eval_hook_every"):  # only when set, so other jobs keep their hashes
                 if budget.get(key):
                     resolved[key] = copy.deepcopy(budget[key])
+            if spec.get("normalize"):  # likewise
+                if resolved.get("eval_hooks"):
+                    raise ConfigError(f"experiment {experiment!r}: algorithm {algo_name!r} normalizes its observations, "
+                                      f"but eval_hooks run the model on their own, unnormalized envs; drop one of the two")
+                resolved["normalize"] = copy.deepcopy(spec["normalize"])
             rates = dict(budget.get("estimated_steps_per_s") or {})
             for seed in seeds_of(budget):
                 jobs.append(Job(chapter, experiment, exp.get("kind", "rl"), algo_name, env_id, seed, profile, resolved, rates))

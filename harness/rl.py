@@ -12,10 +12,17 @@ finds a checkpoint resumes from it: the curve keeps its rows up to the checkpoin
 continues from the checkpoint's, and training goes on to ``total_timesteps``. The resumed run is
 continuous but not bit-identical to an uninterrupted one: the simulator state of the episode in
 progress is not saved, so training restarts with a fresh episode.
+
+An algorithm with ``normalize`` (VecNormalize options) trains on a ``VecNormalize``-wrapped env; the
+evaluation env normalises observations with the training env's statistics, copied before every
+evaluation, and never its rewards (returns are the env's own). The statistics are saved with every
+checkpoint (``vecnormalize.pkl``, restored on resume) and with the best model
+(``best_model_vecnormalize.pkl``), which the final evaluation loads.
 """
 
 from __future__ import annotations
 
+import copy
 import os
 import shutil
 import time
@@ -36,6 +43,8 @@ STOP_ACTIONS = ("exit", "raise", "hold")
 STOP_MARKER = ".stop-hook.json"
 STOP_RELEASE = ".stop-hook.release"
 STOP_EXIT_CODE = 75
+NORMALIZE_FILE = "vecnormalize.pkl"
+BEST_NORMALIZE_FILE = "best_model_vecnormalize.pkl"
 
 
 def make_env(env_id: str, env_kwargs: dict[str, Any], max_episode_steps: int | None = None, entry_point: str | None = None):
@@ -178,6 +187,7 @@ class RLRun:
         self.eval_env = None
         self.resumed_from: int | None = None
         self.off_policy = False
+        self.normalized = bool(self.cfg.get("normalize"))
 
     # -- bookkeeping -------------------------------------------------------------------------
     def wall_time(self) -> float:
@@ -205,6 +215,8 @@ class RLRun:
             if keys and local_vars["dones"][local_vars["i"]]:
                 finals.append(dict(local_vars["infos"][local_vars["i"]]))
 
+        if self.normalized:
+            self.eval_env.obs_rms = copy.deepcopy(model.get_env().obs_rms)  # the statistics the policy was trained on
         returns, lengths = evaluate_policy(
             model, self.eval_env, n_eval_episodes=self.cfg["n_eval_episodes"], deterministic=True,
             return_episode_rewards=True, warn=False, callback=grab if keys else None,
@@ -226,6 +238,10 @@ class RLRun:
             self.best_step = int(step)
             tmp = self.rec.path / ".best_model.tmp.zip"
             model.save(tmp)
+            if self.normalized:
+                stats = self.rec.path / f".{BEST_NORMALIZE_FILE}.tmp"
+                model.get_env().save(stats)
+                os.replace(stats, self.rec.path / BEST_NORMALIZE_FILE)
             os.replace(tmp, self.rec.best_model_path)
         self.report_progress(step, force=True)
 
@@ -266,6 +282,8 @@ class RLRun:
         model.save(tmp / "model.zip")
         if self.off_policy:
             model.save_replay_buffer(tmp / "replay_buffer.pkl")
+        if self.normalized:
+            model.get_env().save(tmp / NORMALIZE_FILE)
         write_json_atomic(tmp / "meta.json", {
             "step": int(step), "wall_time_s": self.wall_time(), "best_mean": float(self.best_mean),
             "best_step": self.best_step, "n_rows": len(self.rows),
@@ -289,6 +307,20 @@ class RLRun:
         return d, read_json(d / "meta.json")
 
 
+def normalized_env(venv, options: dict[str, Any], stats: Path | None, training: bool = True):
+    """``venv`` in SB3's VecNormalize with ``options``; ``stats`` (a saved VecNormalize) restores the running
+    statistics. An evaluation env (``training=False``) keeps its statistics fixed and returns raw rewards."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if stats is not None and stats.exists():
+        env = VecNormalize.load(str(stats), venv)
+    else:
+        env = VecNormalize(venv, **options)
+    if not training:
+        env.training, env.norm_reward = False, False
+    return env
+
+
 def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
     """Train, evaluate and checkpoint one RL job; returns its final metrics."""
     # SB3 (and torch) are imported by the job, not by whoever imports the harness.
@@ -302,8 +334,12 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
     def env_for(seed: int, n: int):
         return make_vec_env(cfg["env_id"], cfg["env_kwargs"], seed, n, cfg.get("max_episode_steps"), cfg.get("env_entry_point"))
 
+    latest = run.latest_checkpoint()
     env = env_for(job.seed, cfg.get("n_envs", 1))
     run.eval_env = env_for(job.seed + EVAL_SEED_OFFSET, 1)
+    if run.normalized:
+        env = normalized_env(env, cfg["normalize"], latest[0] / NORMALIZE_FILE if latest else None)
+        run.eval_env = normalized_env(run.eval_env, cfg["normalize"], None, training=False)
     kwargs = build_kwargs(cfg["hyperparams"], int(np.prod(env.action_space.shape)))
     notes: list[str] = []
     if run.off_policy:
@@ -315,7 +351,6 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
             kwargs["buffer_size"] = int(cfg["total_timesteps"])
             notes.append(f"buffer_size {size} capped at total_timesteps {cfg['total_timesteps']} (never wraps)")
 
-    latest = run.latest_checkpoint()
     if latest is not None:
         checkpoint_dir, meta = latest
         model = cls.load(checkpoint_dir / "model.zip", env=env, device="cpu")
@@ -363,6 +398,8 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
 
         best = cls.load(rec.best_model_path, device="cpu")
         final_env = env_for(job.seed + 2 * EVAL_SEED_OFFSET, 1)
+        if run.normalized:
+            final_env = normalized_env(final_env, cfg["normalize"], rec.path / BEST_NORMALIZE_FILE, training=False)
         returns, _ = evaluate_policy(best, final_env, n_eval_episodes=n_final, deterministic=True, return_episode_rewards=True, warn=False)
         metrics["best_model_eval_mean"] = float(np.mean(returns))
         metrics["best_model_eval_std"] = float(np.std(returns))

@@ -10,11 +10,12 @@ other, and its hash is that of its values)::
         base: ppo                              # an RL algorithm of this chapter: the trials start from it
         trials: 30
         sampler_seed: 0
-        space:                                 # dotted keys into the trial's hyperparams or env kwargs
+        space:                                 # dotted keys into the trial's hyperparams, env kwargs or normalize
           hyperparams.learning_rate: {log_uniform: [1.0e-5, 1.0e-3]}
           hyperparams.n_steps: {choice: [32, 64, 128, 256]}
           hyperparams.policy_kwargs.net_arch: {choice: [[64, 64], [256, 256]]}
           env_kwargs.shaped.approach_gain: {uniform: [0.5, 4.0]}
+          normalize.norm_obs: {choice: [true, false]}  # VecNormalize (see harness.config.NORMALIZE_OPTIONS)
 
 An experiment's ``algorithms`` may name the search (``[ppo_ik]``): it stands for all its trials.
 ``env_kwargs`` of an algorithm entry are merged into the kwargs of every env it runs on (see
@@ -38,7 +39,7 @@ from harness.errors import ConfigError
 
 SEARCH_KEYS = {"base", "trials", "sampler_seed", "space", "description"}
 DISTRIBUTIONS = ("choice", "uniform", "log_uniform", "int_uniform")
-PREFIXES = ("hyperparams.", "env_kwargs.")
+PREFIXES = ("hyperparams.", "env_kwargs.", "normalize.")
 
 
 def trial_name(search: str, i: int) -> str:
