@@ -22,7 +22,6 @@ checkpoint (``vecnormalize.pkl``, restored on resume) and with the best model
 
 from __future__ import annotations
 
-import copy
 import os
 import shutil
 import time
@@ -207,6 +206,7 @@ class RLRun:
 
     def evaluate(self, model, step: int, train_metrics: dict[str, float] | None = None) -> None:
         from stable_baselines3.common.evaluation import evaluate_policy
+        from stable_baselines3.common.vec_env import sync_envs_normalization
 
         keys = self.cfg.get("episode_info") or []
         finals: list[dict[str, Any]] = []
@@ -215,8 +215,8 @@ class RLRun:
             if keys and local_vars["dones"][local_vars["i"]]:
                 finals.append(dict(local_vars["infos"][local_vars["i"]]))
 
-        if self.normalized:
-            self.eval_env.obs_rms = copy.deepcopy(model.get_env().obs_rms)  # the statistics the policy was trained on
+        if self.normalized:  # the statistics the policy was trained on
+            sync_envs_normalization(model.get_env(), self.eval_env)
         returns, lengths = evaluate_policy(
             model, self.eval_env, n_eval_episodes=self.cfg["n_eval_episodes"], deterministic=True,
             return_episode_rewards=True, warn=False, callback=grab if keys else None,

@@ -57,7 +57,8 @@ def test_a_search_draws_normalize_options_into_its_trials():
 
 def test_only_normalized_jobs_carry_the_option_in_their_config():
     _, jobs = jobs_for("tch/normalize", "smoke")
-    assert [j.config["normalize"] for j in jobs] == [{"norm_obs": True, "norm_reward": True, "clip_obs": 5.0}]
+    assert [j.config["normalize"] for j in jobs] == [{"norm_obs": True, "norm_reward": True, "clip_obs": 5.0},
+                                                     {"norm_obs": False, "norm_reward": True}]
     _, plain = jobs_for("tch/basic", "smoke")
     assert all("normalize" not in j.config for j in plain)
 
@@ -91,7 +92,7 @@ def test_the_evaluation_env_normalises_observations_with_given_statistics_and_re
 @pytest.mark.slow
 def test_a_normalized_job_checkpoints_its_statistics_and_resumes_from_them(tmp_path):
     _, jobs = jobs_for("tch/normalize", "smoke")
-    rec = Record(jobs[0].record_dir(tmp_path))
+    rec, rewards_only = (Record(j.record_dir(tmp_path)) for j in jobs)
     cmd = harness_cmd("run", "tch/normalize", "--profile", "smoke", "--results", str(tmp_path), "--workers", "1",
                       "--no-progress", "--no-report")
     first = subprocess.run(cmd, cwd=ROOT, env={**os.environ, STOP_HOOK_ENV: "ppo_norm:256:raise"},
@@ -116,5 +117,7 @@ def test_a_normalized_job_checkpoints_its_statistics_and_resumes_from_them(tmp_p
     assert best_step - 8 <= best.obs_rms.count <= best_step + 8
     assert s["metrics"]["best_model_eval_episodes"] == 1
     # returns are Pendulum's own (each step costs between 0 and about 16.3; 100-step episodes)
-    for row in rec.curve():
+    for row in rec.curve() + rewards_only.curve():
         assert -1650 <= row["eval_return_mean"] <= 0
+    # a job that normalizes its rewards only has no observation statistics to copy, and runs as well
+    assert rewards_only.state() == "complete" and rewards_only.summary()["metrics"]["n_eval_points"] == 4

@@ -87,7 +87,9 @@ algorithms:
 # Searches for settings that learn (issue 13), on seed 100 (never a reported seed): random search
 # (harness/search.py), 30 trials each. What the quick records show: PPO-IK's policy std stays at
 # 0.9-1.0 of the action range (targets all over the workspace), ~600 episodes a run, no grasp ever,
-# so exploration scale, rollout length, discount and the shaped reward's weights are what is searched.
+# so exploration scale, rollout length, discount and the shaped reward's weights are what is searched,
+# and SB3's VecNormalize (observations: joint angles and velocities, poses and a move counter on very
+# different scales; PPO also its rewards), as rl-baselines3-zoo normalizes many of its PPO entries.
 # The thesis's reward structure (Section 4.4) stays: only its weights move.
 searches:
   ppo_ik:
@@ -110,6 +112,8 @@ searches:
       env_kwargs.shaped.grasp_bonus: {uniform: [1.0, 10.0]}
       env_kwargs.shaped.transport_gain: {uniform: [2.0, 8.0]}
       env_kwargs.shaped.collision_early: {uniform: [1.0, 10.0]}
+      normalize.norm_obs: {choice: [true, false]}
+      normalize.norm_reward: {choice: [true, false]}
   # The same effort for TD3-IK and for the joint-control baselines (30 trials of about the same wall time)
   td3_ik:
     base: td3
@@ -127,6 +131,7 @@ searches:
       env_kwargs.shaped.grasp_bonus: {uniform: [1.0, 10.0]}
       env_kwargs.shaped.transport_gain: {uniform: [2.0, 8.0]}
       env_kwargs.shaped.collision_early: {uniform: [1.0, 10.0]}
+      normalize.norm_obs: {choice: [true, false]}
   td3_joint:
     base: td3
     trials: 30
@@ -153,6 +158,8 @@ searches:
       env_kwargs.shaped.grasp_bonus: {uniform: [1.0, 10.0]}
       env_kwargs.shaped.transport_gain: {uniform: [2.0, 8.0]}
       env_kwargs.shaped.collision_early: {uniform: [1.0, 10.0]}
+      normalize.norm_obs: {choice: [true, false]}
+      normalize.norm_reward: {choice: [true, false]}
 
 # ---------------------------------------------------------------------------------------------------
 # Budgets.

@@ -29,6 +29,10 @@ algorithms:
     algo: ppo
     hyperparams: {n_steps: 128, batch_size: 32, n_epochs: 2, policy_kwargs: {net_arch: [32, 32]}}
     normalize: {norm_obs: true, norm_reward: true, clip_obs: 5.0}
+  ppo_norm_reward:
+    algo: ppo
+    hyperparams: {n_steps: 128, batch_size: 32, n_epochs: 2, policy_kwargs: {net_arch: [32, 32]}}
+    normalize: {norm_obs: false, norm_reward: true}
 experiments:
   basic:
     kind: rl
@@ -74,8 +78,8 @@ experiments:
       smoke: {seeds: 2, params: {logreg: {epochs: 4}}, estimated_seconds: 2}
   normalize:
     kind: rl
-    description: PPO on VecNormalize-wrapped envs, checkpointed part-way
-    algorithms: [ppo_norm]
+    description: PPO on VecNormalize-wrapped envs, checkpointed part-way; rewards only normalized
+    algorithms: [ppo_norm, ppo_norm_reward]
     envs: [Pendulum-v1]
     profiles:
       smoke: {seeds: 1, total_timesteps: 512, eval_freq: 128, n_eval_episodes: 1, final_eval_episodes: 1, checkpoint_freq: 256, max_episode_steps: 100}
