@@ -129,6 +129,28 @@ def test_values_at_averages_the_last_window_before_the_horizon():
     assert math.isnan(C.mean({}))
 
 
+def test_first_solved_hours_is_the_first_evaluation_at_half_success_or_none():
+    rows = _run("ppo_ik", 0, [(100, 0.1, {"eval_is_success": 0.2}), (200, 0.2, {"eval_is_success": 0.5}),
+                              (300, 0.3, {"eval_is_success": 0.1}), (400, 0.4, {"eval_is_success": 0.9})])
+    rows += _run("ppo_ik", 1, [(100, 0.15, {"eval_is_success": 0.0}), (200, 0.25, {"eval_is_success": 0.4})])
+    got = C.first_solved_hours(_curves(rows), "ppo_ik")
+    assert got[0] == (pytest.approx(0.2), pytest.approx(0.4))
+    assert got[1] == (None, pytest.approx(0.25))
+
+
+def test_the_figure_band_is_the_95_percent_t_interval_over_seeds():
+    from reproductions.ch4.fig_4_3_4_4 import mean_on_grid
+
+    rows = []
+    for seed, v in enumerate((1.0, 2.0, 3.0)):  # constant curves: mean 2, sample std 1 at every point
+        rows += _run("ppo_ik", seed, [(k * 100, k * 0.1, {"eval_return_mean": v}) for k in range(1, 5)])
+    grid, m, half, n = mean_on_grid(_curves(rows), "ppo_ik", "hours", "eval_return_mean")
+    assert n == 3 and m == pytest.approx([2.0] * len(grid))
+    assert half == pytest.approx([4.302652729749464 / math.sqrt(3)] * len(grid))  # t(0.975, 2) * 1 / sqrt(3)
+    _, _, half_one, _ = mean_on_grid(_curves(rows[:4]), "ppo_ik", "hours", "eval_return_mean")
+    assert list(half_one) == [0.0] * len(half_one)
+
+
 def test_budget_of_names_steps_seeds_and_time():
     recs = pd.DataFrame([
         {"experiment": "ppo_joint", "state": "complete", "total_timesteps": 200_000, "seed": s, "wall_time_s": 720.0} for s in (0, 1)

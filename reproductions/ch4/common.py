@@ -165,6 +165,20 @@ def values_at(cur: pd.DataFrame, experiment: str, metric: str, hours: float | No
     return out
 
 
+def first_solved_hours(cur: pd.DataFrame, experiment: str) -> dict[int, tuple[float | None, float]]:
+    """Per seed: (wall-clock hours of the first evaluation whose success rate is at least :data:`SOLVED`,
+    or None when none is, and the run's length in hours)."""
+    out: dict[int, tuple[float | None, float]] = {}
+    sub = cur[cur["experiment"] == experiment]
+    if sub.empty or "eval_is_success" not in sub:
+        return out
+    for seed, run in sub.groupby("seed"):
+        run = run.sort_values("step")
+        hit = run[run["eval_is_success"] >= SOLVED]
+        out[int(seed)] = (float(hit["hours"].iloc[0]) if not hit.empty else None, float(run["hours"].max()))
+    return out
+
+
 def mean(v: dict[int, float]) -> float:
     return float(np.mean(list(v.values()))) if v else math.nan
 

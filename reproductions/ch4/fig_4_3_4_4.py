@@ -1,17 +1,20 @@
 """Figures 4.3 (PPO vs PPO-IK) and 4.4 (TD3 vs TD3-IK): return and success rate of the deterministic
 policy against wall-clock hours (as the thesis plots them) and against env steps.
 
-Each panel shows the mean over seeds (line) and ± 1 std (band); against hours every run is first
-interpolated onto a common time grid that ends at the shortest run, so that the mean is over every
-seed at every point. Against steps the x axis is logarithmic: an RL-IK step is a whole planned move,
+Each panel shows the mean over seeds (line) and its 95 % t-interval (band: mean ± t(n−1) s/√n; none
+for one seed); against hours every run is first interpolated onto a common time grid that ends at the
+shortest run, so that the mean is over every seed at every point. Against steps the x axis is logarithmic: an RL-IK step is a whole planned move,
 and the variants' step counts differ by about two orders of magnitude (the thesis's reason for
-plotting hours). The dashed line marks the common horizon T at which the verdicts are read.
+plotting hours). The dashed line marks the common horizon T at which the verdicts are read. Below
+each figure: the wall-clock time at which each run first reached a success rate of 0.5 in an
+evaluation, or "not within" its length.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 from harness import plotting
 from harness.records import write_csv_atomic
@@ -24,7 +27,8 @@ TITLES = {"Fig 4.3": "PPO and PPO-IK: return and success against wall-clock time
 
 
 def mean_on_grid(cur: pd.DataFrame, experiment: str, x: str, metric: str, n: int = 60):
-    """(grid, mean, std, n_seeds) of ``metric`` over the runs of ``experiment``, interpolated on ``x``."""
+    """(grid, mean, half-width of its 95 % t-interval, n_seeds) of ``metric`` over the runs of ``experiment``,
+    interpolated on ``x``."""
     sub = cur[(cur["experiment"] == experiment) & cur[metric].notna()] if metric in cur else cur.iloc[0:0]
     runs = [r.sort_values(x) for _, r in sub.groupby("seed")]
     if not runs:
@@ -38,7 +42,12 @@ def mean_on_grid(cur: pd.DataFrame, experiment: str, x: str, metric: str, n: int
     else:
         grid = np.linspace(lo, hi, n)
     ys = np.array([np.interp(grid, r[x].astype(float), r[metric].astype(float)) for r in runs])
-    return grid, ys.mean(axis=0), ys.std(axis=0), len(runs)
+    n_runs = len(runs)
+    if n_runs > 1:  # half-width of the 95 % t-interval of the mean over seeds
+        half = stats.t.ppf(0.975, n_runs - 1) * ys.std(axis=0, ddof=1) / np.sqrt(n_runs)
+    else:
+        half = np.zeros(len(grid))
+    return grid, ys.mean(axis=0), half, n_runs
 
 
 def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None):
@@ -46,10 +55,10 @@ def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None):
         res = mean_on_grid(cur, exp, x, metric)
         if res is None:
             continue
-        grid, m, s, n = res
+        grid, m, half, n = res
         c = common.color(exp)
         ax.plot(grid, m, color=c, lw=1.5, label=f"{labels[exp]} ({n})", marker="o" if len(grid) == 1 else None)
-        ax.fill_between(grid, m - s, m + s, color=c, alpha=0.2, lw=0)
+        ax.fill_between(grid, m - half, m + half, color=c, alpha=0.2, lw=0)
     if x == "step":
         ax.set_xscale("log")
         ax.set_xlabel("env steps (RL-IK: moves), log scale")
@@ -88,15 +97,18 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
         _draw(axes[i, 1], cur, exps, labels, "step", metric, ylabel)
     axes[0, 0].legend(loc="best")
     plotting.budget_note(axes[1, 1], common.budget_label(ctx.profile, budget))
-    fig.suptitle(f"Figure {fid.split()[1]} ({ctx.profile} profile): mean ± 1 std over seeds; legend: (seeds); dashed: common horizon T",
+    fig.suptitle(f"Figure {fid.split()[1]} ({ctx.profile} profile): mean and 95 % t-interval over seeds; legend: (seeds); "
+                 "dashed: common horizon T",
                  fontsize=9)
     files = plotting.save(fig, ctx.figures_dir / stem)
 
+    solved_at = {exp: common.first_solved_hours(cur, exp) for exp in exps}
     rows = []
     for role, exp in (("joint", joint_exp), ("ik", ik_exp)):
         for seed in sorted(set(cmp["eval_return_mean"][role]) | set(cmp["eval_is_success"][role])):
             rows.append({"variant": labels[exp], "experiment": exp, "seed": seed, "T_hours": T,
-                         "return_at_T": cmp["eval_return_mean"][role].get(seed), "success_at_T": cmp["eval_is_success"][role].get(seed)})
+                         "return_at_T": cmp["eval_return_mean"][role].get(seed), "success_at_T": cmp["eval_is_success"][role].get(seed),
+                         "first_solved_hours": solved_at[exp].get(seed, (None, None))[0]})
     table = ctx.tables_dir / f"{stem}_at_T.csv"
     if rows:
         write_csv_atomic(table, rows)
@@ -108,6 +120,13 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
           f"Values at the common horizon T = {common.fmt(T, 3)} h are the mean of each run's last {common.WINDOW} evaluations "
           f"up to T; a success rate of {common.SOLVED} counts as solving the task.", ""]
     md += [f"- {v.line()}" for v in verdicts]
+    md += ["", f"First evaluation at a success rate of at least {common.SOLVED} (wall-clock hours; the run's length when never):", ""]
+    for exp in exps:
+        per_seed = solved_at[exp]
+        if per_seed:
+            cells = [f"seed {seed}: {common.fmt(h, 3)} h" if h is not None else f"seed {seed}: not within {common.fmt(length, 3)} h"
+                     for seed, (h, length) in sorted(per_seed.items())]
+            md.append(f"- {labels[exp]}: " + "; ".join(cells) + f" ({sum(h is not None for h, _ in per_seed.values())} of {len(per_seed)} runs)")
     if incomplete:
         md += ["", f"{incomplete} run(s) are incomplete and drawn as far as they got."]
     if len(present) < 2:
