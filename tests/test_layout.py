@@ -1,0 +1,98 @@
+"""The README's Layout rules, read from the source: what may import what, no import circle, no
+function-level import that hides one, and modules of a readable length."""
+
+import ast
+from pathlib import Path
+
+from tests.conftest import ROOT
+
+PACKAGES = ("harness", "agents", "envs", "reproductions")
+MAX_LINES = 650  # "about 600": the longest module today is envs/panda/pick_place.py
+# who may not import whom, anywhere in a module (top level or inside a function)
+FORBIDDEN = {"envs": ("harness", "reproductions"), "agents": ("harness", "reproductions"), "harness": ("reproductions",)}
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for pkg in PACKAGES:
+        for path in sorted((ROOT / pkg).rglob("*.py")):
+            parts = path.relative_to(ROOT).with_suffix("").parts
+            out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _resolve(name: str, node: ast.ImportFrom | ast.Import, is_package: bool) -> list[str]:
+    """The project modules an import statement of module ``name`` names."""
+    if isinstance(node, ast.Import):
+        targets = [a.name for a in node.names]
+    else:
+        base = node.module or ""
+        if node.level:
+            here = name.split(".") if is_package else name.split(".")[:-1]
+            here = here[: len(here) - (node.level - 1)]
+            base = ".".join(here + ([base] if base else []))
+        # "from pkg import mod" names a module when pkg.mod is one
+        targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in MODULES else base for a in node.names]
+    found = []
+    for t in targets:
+        while t and t not in MODULES and "." in t:
+            t = t.rsplit(".", 1)[0]
+        if t in MODULES and t != name:
+            found.append(t)
+    return found
+
+
+def _imports() -> tuple[dict[str, set[str]], dict[str, set[str]]]:
+    top, inner = {m: set() for m in MODULES}, {m: set() for m in MODULES}
+    for name, path in MODULES.items():
+        tree = ast.parse(path.read_text(), filename=str(path))
+        top_level = {id(n) for n in tree.body}
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                (top if id(node) in top_level else inner)[name].update(_resolve(name, node, path.name == "__init__.py"))
+    return top, inner
+
+
+TOP, INNER = _imports()
+
+
+def _reaches(graph: dict[str, set[str]], start: str, goal: str) -> bool:
+    seen, todo = set(), [start]
+    while todo:
+        m = todo.pop()
+        if m == goal:
+            return True
+        if m not in seen:
+            seen.add(m)
+            todo.extend(graph[m])
+    return False
+
+
+def test_the_import_graph_is_read():
+    # a check that reads nothing passes anything: these edges exist
+    assert "harness.algorithms" in TOP["harness.config"]
+    assert "envs.panda.fk" in TOP["envs.panda.ik"]
+
+
+def test_no_import_circle_among_module_level_imports():
+    circles = sorted(f"{a} -> {b}" for a in TOP for b in TOP[a] if _reaches(TOP, b, a))
+    assert not circles, f"modules that import each other, directly or round about: {circles}"
+
+
+def test_no_function_level_import_hides_a_circle():
+    hidden = sorted(f"{a} -> {b}" for a in INNER for b in INNER[a] if _reaches(TOP, b, a))
+    assert not hidden, f"imports inside functions that a module-level import would turn into a circle: {hidden}"
+
+
+def test_envs_and_agents_never_import_the_harness_and_the_harness_never_a_chapter():
+    bad = sorted(f"{a} -> {b}" for graph in (TOP, INNER) for a in graph for b in graph[a]
+                 if b.split(".")[0] in FORBIDDEN.get(a.split(".")[0], ()))
+    assert not bad, f"imports the README's Layout section rules out: {bad}"
+
+
+def test_no_module_is_longer_than_about_600_lines():
+    long = {str(p.relative_to(ROOT)): n for p in MODULES.values() if (n := len(p.read_text().splitlines())) > MAX_LINES}
+    assert not long, f"modules over {MAX_LINES} lines, to split by what they hold: {long}"
