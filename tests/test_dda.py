@@ -425,8 +425,9 @@ def test_keras_initialisation_has_zero_biases_and_glorot_weights():
         assert torch.count_nonzero(m.bias) == 0
         fan_in, fan_out = nn.init._calculate_fan_in_and_fan_out(m.weight)
         bound = (6.0 / (fan_in + fan_out)) ** 0.5
-        assert float(m.weight.abs().max()) <= bound
-        assert float(m.weight.abs().max()) > 0.5 * bound  # drawn over the whole range
+        largest = float(m.weight.detach().abs().max())
+        assert largest <= bound
+        assert largest > 0.5 * bound  # drawn over the whole range
     torch_net = VGGNet((3, 32, 32), TABLE_6_10_WEAK)
     assert any(torch.count_nonzero(m.bias) for m in torch_net.modules() if isinstance(m, (nn.Conv2d, nn.Linear)))
     with pytest.raises(ValueError, match="init must be one of"):

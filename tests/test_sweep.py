@@ -81,7 +81,8 @@ def test_status_and_dry_run(tmp_path):
     p = subprocess.run(harness_cmd("run", "tch", "--profile", "smoke", "--dry-run", "--results", str(tmp_path)),
                        capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert p.returncode == 0
-    assert "tch @ smoke: 13 jobs (1 complete, 12 to run)" in p.stdout and "estimated time:" in p.stdout
+    n = len(jobs_for("tch", "smoke")[1])  # every experiment of the test chapter
+    assert n > 10 and f"tch @ smoke: {n} jobs (1 complete, {n - 1} to run)" in p.stdout and "estimated time:" in p.stdout
     assert not (tmp_path / "smoke" / "tch" / "resume").exists()
 
 
