@@ -105,12 +105,18 @@ def draw_trials(name: str, spec: dict[str, Any], base: dict[str, Any]) -> dict[s
     rng = np.random.default_rng(seed)
     out = {}
     for i in range(trials):
-        entry = copy.deepcopy(base)  # the base's per-env overrides (env_hyperparams) stay as they are
+        entry = copy.deepcopy(base)  # the base's per-env overrides (env_hyperparams) stay, but never over a drawn value
         drawn = {}
         for key, (kind, arg) in dists.items():
             value = _draw(rng, kind, arg)
             section, *path = key.split(".")
             _set(entry.setdefault(section, {}), path, value, where)
+            if section == "hyperparams":
+                # the drawn value holds on every env: a per-env override of the base that sets the same
+                # key (e.g. a shorter n_steps on one env) takes it too, keeping its other values
+                for override in (entry.get("env_hyperparams") or {}).values():
+                    if isinstance(override, dict) and path[0] in override:
+                        _set(override, path, copy.deepcopy(value), where)
             drawn[key] = value
         label = base.get("label", spec["base"])
         entry["label"] = f"{label}, trial {i}"

@@ -91,3 +91,18 @@ def test_bad_searches_in_a_config_are_named(tmp_path):
     # a drawn value the algorithm does not take fails like any other bad hyperparameter
     with pytest.raises(ConfigError, match="n_epoch"):
         _load(tmp_path, text=BASE.replace("hyperparams.n_epochs", "hyperparams.n_epoch"))
+
+
+def test_a_drawn_value_holds_on_an_env_whose_base_override_sets_the_same_key(tmp_path):
+    """The base's env_hyperparams (chapter 4 shortens PPO's n_steps on the IK env) must not undo a trial's draw."""
+    text = BASE.replace(
+        "    hyperparams: {n_steps: 128, batch_size: 32, policy_kwargs: {net_arch: [32, 32]}}\n",
+        "    hyperparams: {n_steps: 128, batch_size: 32, policy_kwargs: {net_arch: [32, 32]}}\n"
+        "    env_hyperparams: {Pendulum-v1: {n_steps: 16, gamma: 0.9}}\n",
+    ).replace("              hyperparams: {s: {batch_size: 16}}}", "}")
+    cfg = _load(tmp_path, trials=6, text=text)
+    jobs = [j for a in cfg["experiments"]["e"]["algorithms"] for j in config.resolve_jobs(cfg, "e", "smoke") if j.algorithm == a]
+    drawn = [cfg["algorithms"][j.algorithm]["search"]["values"]["hyperparams.n_steps"] for j in jobs]
+    assert [j.config["hyperparams"]["n_steps"] for j in jobs] == drawn  # the draw, not the override's 16
+    assert all(j.config["hyperparams"]["gamma"] == 0.9 for j in jobs)  # the override's other values stay
+    assert len(set(drawn)) > 1
