@@ -162,6 +162,99 @@ def test_shaped_reward_terms():
         env.close()
 
 
+def _misalignment_by_search(rotation, cube_yaw):
+    """grasp_misalignment computed another way: scipy's rotation algebra and a search over the four
+    quarter turns of the cube."""
+    from scipy.spatial.transform import Rotation
+
+    rot = Rotation.from_matrix(np.asarray(rotation)[:3, :3])
+    z = rot.apply([0.0, 0.0, 1.0])
+    tilt = math.acos(np.clip(np.dot(z, [0.0, 0.0, -1.0]), -1.0, 1.0))
+    x = rot.apply([1.0, 0.0, 0.0])
+    heading = math.atan2(x[1], x[0])
+    offsets = [abs(math.remainder(heading - (cube_yaw + k * math.pi / 2), 2 * math.pi)) for k in range(4)]
+    return tilt + min(offsets)
+
+
+def test_check_scripted_with_action_noise(capsys):
+    from envs.panda import check_scripted
+
+    clean = check_scripted.run(4, seed=5, reward="shaped")
+    assert clean["success_rate"] == 1.0 and clean["lift_rate"] == 1.0
+    wild = check_scripted.run(4, seed=5, reward="shaped", noise=0.5)
+    assert wild["success_rate"] < 1.0 and wild["mean_return"] < clean["mean_return"]
+    runs = [check_scripted.run(2, seed=5, reward="shaped", noise=0.5) for _ in range(2)]
+    for r in runs:
+        r.pop("seconds")
+    assert runs[0] == runs[1]  # the noise is seeded: the same episodes
+    with pytest.raises(ValueError, match="noise must be a finite number >= 0"):
+        check_scripted.run(1, noise=-0.1)
+    with pytest.raises(SystemExit):
+        check_scripted.main(["--episodes", "1", "--noise", "nan"])
+    assert "--noise must be a finite number >= 0, got nan" in capsys.readouterr().err
+
+
+def test_grasp_misalignment_against_an_independent_computation():
+    from scipy.spatial.transform import Rotation
+
+    from envs.panda import kinematics as K
+
+    rng = np.random.default_rng(3)
+    for rotation, cube_yaw in zip(Rotation.random(200, random_state=4).as_matrix(), rng.uniform(-4, 4, 200)):
+        assert P.grasp_misalignment(rotation, cube_yaw) == pytest.approx(_misalignment_by_search(rotation, cube_yaw),
+                                                                         abs=1e-9)
+    # zero at the scripted grasp (top-down, heading on a pair of faces), whatever quarter turn is used
+    for cube_yaw in (-2.0, 0.0, 0.4, 1.2):
+        for quarter in range(-2, 3):
+            pose = P.tcp_pose_from_action(P.ik_action([0.5, 0.0, 0.7], yaw=cube_yaw + quarter * math.pi / 2))
+            assert P.grasp_misalignment(K.pose_matrix(pose), cube_yaw) == pytest.approx(0.0, abs=1e-6)  # float32 actions
+    # a quarter-turn's half off is the largest heading offset; upside down is pi of tilt
+    pose = P.tcp_pose_from_action(P.ik_action([0.5, 0.0, 0.7], yaw=0.3 + math.pi / 4))
+    assert P.grasp_misalignment(K.pose_matrix(pose), 0.3) == pytest.approx(math.pi / 4, abs=1e-6)
+    assert P.grasp_misalignment(np.diag([1.0, -1.0, -1.0]) @ np.diag([1.0, -1.0, -1.0]), 0.0) == pytest.approx(math.pi)
+
+
+def test_grip_bonus_and_alignment_progress():
+    from envs.panda import kinematics as K
+
+    weights = {"grip_bonus": 3.0, "align_gain": 1.5}
+    env = P.PandaPickPlaceWallIKEnv(reward="shaped", shaped=weights)
+    try:
+        observations, rewards, infos, terminated, _ = _scripted_episode(env, 11)
+        assert terminated and infos[-1]["is_success"]
+        terms = [i["reward_terms"] for i in infos]
+        # the grip is paid once, when the gripper closes on the cube (the second move), a move before the lift
+        assert [t["grip"] for t in terms][:3] == [0.0, 3.0, 0.0] and sum(t["grip"] for t in terms) == 3.0
+        assert [t["grasp"] > 0 for t in terms].index(True) == 2
+        # alignment: gain times the decrease of the misalignment read from the observations' TCP pose and cube yaw
+        mis = [_misalignment_by_search(K.pose_matrix(o[15:21].astype(float)), float(o[26])) for o in observations]
+        for k, t in enumerate(terms):
+            if k < 2:  # not carrying yet
+                assert t["align"] == pytest.approx(1.5 * (mis[k] - mis[k + 1]), abs=1e-4)
+            else:
+                assert t["align"] == 0.0
+        assert mis[0] > 0.1 and mis[1] < 0.02  # the first move turns the gripper from home onto the cube's faces
+        np.testing.assert_allclose(rewards, [sum(t.values()) for t in terms])
+    finally:
+        env.close()
+    # the defaults pay neither: the reward of the earlier records is unchanged
+    env = P.PandaPickPlaceWallIKEnv(reward="shaped")
+    try:
+        _, _, infos, _, _ = _scripted_episode(env, 11)
+        assert all(i["reward_terms"]["grip"] == 0.0 and i["reward_terms"]["align"] == 0.0 for i in infos)
+    finally:
+        env.close()
+
+
+def test_shaped_reward_weights_are_checked():
+    for bad in (float("nan"), "2", True, None):
+        with pytest.raises(ValueError, match="ShapedReward.align_gain must be a finite number"):
+            P.ShapedReward(align_gain=bad)
+    with pytest.raises(ValueError, match="ShapedReward.grip_bonus must be a finite number, got 'x'"):
+        P.PandaPickPlaceWallIKEnv(reward="shaped", shaped={"grip_bonus": "x"})
+    assert P.ShapedReward(grip_bonus=2).grip_bonus == 2.0 and isinstance(P.ShapedReward(grip_bonus=2).grip_bonus, float)
+
+
 def test_action_mapping_round_trip():
     a = P.ik_action([0.5, -0.2, 0.8], yaw=0.3, gripper_open=False)
     pose = P.tcp_pose_from_action(a)

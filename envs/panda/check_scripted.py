@@ -2,41 +2,60 @@
 
 Usage::
 
-    python -m envs.panda.check_scripted [--episodes 100] [--seed 0] [--reward naive|shaped]
+    python -m envs.panda.check_scripted [--episodes 100] [--seed 0] [--reward naive|shaped] [--noise S]
 
 Episode k is reset with seed ``seed + k``.  Prints the success rate, the
 termination causes and the time taken; exits with status 1 below 95 % success.
+
+``--noise S`` adds Gaussian noise of standard deviation S (in action units, the
+actions' range is [-1, 1]) to every move of the scripted policy, drawn from a
+generator seeded with ``seed``: how far from the solution a policy may wander
+and still solve the task, i.e. how narrow the task is for an exploring agent
+(the exit status then only reports errors).
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import math
 import sys
 import time
+
+import numpy as np
 
 from .pick_place import PandaPickPlaceWallIKEnv, scripted_ik_policy
 
 
-def run(episodes: int, seed: int = 0, reward: str = "naive") -> dict:
+def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0) -> dict:
+    if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not math.isfinite(noise) or noise < 0:
+        raise ValueError(f"noise must be a finite number >= 0 (a standard deviation in action units), got {noise!r}")
     env = PandaPickPlaceWallIKEnv(reward=reward)
+    rng = np.random.default_rng(seed)
     causes = collections.Counter()
     returns = []
+    lifted = 0
     t0 = time.perf_counter()
     for k in range(episodes):
         obs, _ = env.reset(seed=seed + k)
         total = 0.0
         while True:
-            obs, r, terminated, truncated, info = env.step(scripted_ik_policy(obs))
+            action = scripted_ik_policy(obs)
+            if noise:
+                action = np.clip(action + noise * rng.standard_normal(action.shape), -1.0, 1.0)
+            obs, r, terminated, truncated, info = env.step(action)
             total += r
             if terminated or truncated:
                 break
         causes[info["termination"]] += 1
+        lifted += bool(info["cube_lifted"])
         returns.append(total)
     env.close()
     return {
         "episodes": episodes,
+        "noise": float(noise),
         "success_rate": causes["success"] / episodes,
+        "lift_rate": lifted / episodes,
         "terminations": dict(causes),
         "mean_return": sum(returns) / episodes,
         "seconds": time.perf_counter() - t0,
@@ -48,13 +67,21 @@ def main(argv=None) -> int:
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--reward", choices=("naive", "shaped"), default="naive")
+    parser.add_argument("--noise", type=float, default=0.0, metavar="S",
+                        help="std of Gaussian noise added to every action (action units); default 0")
     args = parser.parse_args(argv)
-    res = run(args.episodes, args.seed, args.reward)
+    if args.episodes < 1:
+        parser.error(f"--episodes must be at least 1, got {args.episodes}")
+    if not math.isfinite(args.noise) or args.noise < 0:
+        parser.error(f"--noise must be a finite number >= 0, got {args.noise}")
+    res = run(args.episodes, args.seed, args.reward, args.noise)
+    noisy = f" with action noise {res['noise']:g}" if res["noise"] else ""
     print(
-        f"scripted policy: {res['success_rate']:.1%} success over {res['episodes']} episodes "
-        f"({res['terminations']}), mean return {res['mean_return']:.2f}, {res['seconds']:.1f} s"
+        f"scripted policy{noisy}: {res['success_rate']:.1%} success, cube lifted in {res['lift_rate']:.1%}, "
+        f"over {res['episodes']} episodes ({res['terminations']}), mean return {res['mean_return']:.2f}, "
+        f"{res['seconds']:.1f} s"
     )
-    return 0 if res["success_rate"] >= 0.95 else 1
+    return 0 if res["noise"] or res["success_rate"] >= 0.95 else 1
 
 
 if __name__ == "__main__":

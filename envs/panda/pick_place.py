@@ -77,16 +77,17 @@ per step there; the formula is the thesis's, which counts RL-IK moves).
 ``"shaped"``, Section 4.4, see :class:`ShapedReward` (``shaped=`` takes a
 ``ShapedReward`` or a mapping of its fields, e.g. from a YAML config): costs (a constant per
 move and the joint path length of the move), a collision penalty that is
-harsher early in the episode than late, a one-off bonus for grasping and lifting
-the cube plus a success bonus, and "ambivalent" progress terms: progress of the
-TCP towards the cube while the cube is not held, progress of the cube towards the
-tray while it is held.
+harsher early in the episode than late, one-off bonuses for gripping the cube
+(off by default) and for lifting it, a success bonus, and "ambivalent" progress
+terms: progress of the TCP towards the cube and (off by default) of its alignment
+with a grasp while the cube is not held, progress of the cube towards the tray
+while it is held. :mod:`envs.panda.reward` says how each of Section 4.4's factors
+is read.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import gymnasium as gym
@@ -138,6 +139,7 @@ from .scene import (
     ik_action,
     tcp_pose_from_action,
 )
+from .reward import ShapedReward, grasp_misalignment
 from .scripted import scripted_ik_policy
 from .smoothness import JointSmoothness
 
@@ -145,6 +147,7 @@ __all__ = [
     "PandaPickPlaceWallEnv",
     "PandaPickPlaceWallIKEnv",
     "ShapedReward",
+    "grasp_misalignment",
     "JointSmoothness",
     "SMOOTHNESS_RATE_HZ",
     "ROBOT_BASE",
@@ -163,29 +166,6 @@ __all__ = [
 ]
 
 # ---------------------------------------------------------------- rewards
-@dataclass(frozen=True)
-class ShapedReward:
-    """Weights of the shaped reward of Section 4.4 (per action).
-
-    r = - move_cost - effort_cost * (joint path length of the action [rad])
-        - collision penalty, falling linearly from ``collision_early`` at the first
-          action to ``collision_late`` at the last allowed one
-        + grasp_bonus (once, when the cube is first held off the table)
-        + success_bonus on success
-        + approach_gain * (decrease of the TCP-cube distance) while the cube is not held
-        + transport_gain * (decrease of the cube-tray distance) while it is held or in flight
-    """
-
-    move_cost: float = 0.1
-    effort_cost: float = 0.02
-    collision_early: float = 5.0
-    collision_late: float = 1.0
-    grasp_bonus: float = 2.0
-    success_bonus: float = 10.0
-    approach_gain: float = 2.0
-    transport_gain: float = 4.0
-
-
 _REWARDS = ("naive", "shaped")
 _STATIC_NAMES = ("table", "wall", "tray")
 
@@ -217,7 +197,7 @@ class _PandaPickPlaceScene(gym.Env):
             bad = sorted(set(shaped) - fields)
             if bad:
                 raise ValueError(f"unknown ShapedReward field(s) {bad}; accepted: {', '.join(sorted(fields))}")
-            shaped = ShapedReward(**{k: float(v) for k, v in shaped.items()})
+            shaped = ShapedReward(**shaped)  # checks and converts each value
         if shaped is not None and not isinstance(shaped, ShapedReward):
             raise ValueError(f"shaped must be a ShapedReward or a mapping of its fields, got {type(shaped).__name__}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -395,6 +375,7 @@ class _PandaPickPlaceScene(gym.Env):
         self._moves = 0
         self._sim_time = 0.0
         self._grasp_rewarded = False
+        self._grip_rewarded = False
         self._collision_with = None
         self._terminal = False
         q, _, _ = self._joint_state()
@@ -405,6 +386,7 @@ class _PandaPickPlaceScene(gym.Env):
         cube_pos, _ = self._cube_pose()
         self._d_tcp_cube = float(np.linalg.norm(self._tcp_pose(q)[:3, 3] - cube_pos))
         self._d_cube_tray = float(np.linalg.norm(cube_pos - TRAY_CENTER - [0, 0, CUBE_HALF]))
+        self._misalignment = grasp_misalignment(self._tcp_pose(q), float(self._cube_pose()[1][2]))
         return self._observation(), self._info(None)
 
     def _info(self, termination, **extra) -> dict:
@@ -448,12 +430,14 @@ class _PandaPickPlaceScene(gym.Env):
 
     def _reward(self, violation: bool, success: bool, path_length: float) -> tuple[float, dict]:
         q, _, _ = self._joint_state()
-        tcp = self._tcp_pose(q)[:3, 3]
-        cube_pos, _ = self._cube_pose()
+        tcp_t = self._tcp_pose(q)
+        tcp = tcp_t[:3, 3]
+        cube_pos, cube_rpy = self._cube_pose()
         d_tcp_cube = float(np.linalg.norm(tcp - cube_pos))
         d_cube_tray = float(np.linalg.norm(cube_pos - TRAY_CENTER - [0, 0, CUBE_HALF]))
         held = self._cube_held()
         self._cube_lifted = self._cube_lifted or bool(held)
+        misalignment = self._misalignment
         if self.reward_type == "naive":
             # Section 2.1.4.2: r = col - d(p_a, p_o) + I_goal + t,  t = -n (1 - I_goal)
             goal = 1.0 if success else 0.0
@@ -468,10 +452,14 @@ class _PandaPickPlaceScene(gym.Env):
             # earlier collisions point at worse plans and cost more (Section 4.4, "critical rewards")
             frac = (self._moves - 1) / max(self.max_moves - 1, 1)
             collision = w.collision_early + (w.collision_late - w.collision_early) * frac
-            grasp = 0.0
+            grasp = grip = 0.0
             if held and not self._grasp_rewarded:
                 grasp, self._grasp_rewarded = w.grasp_bonus, True
+            if w.grip_bonus and not self._grip_rewarded and not self._gripper_open and all(self._fingers_touch_cube()):
+                grip, self._grip_rewarded = w.grip_bonus, True
             carrying = held or (self._grasp_rewarded and not success)
+            if w.align_gain:  # the misalignment is only computed where it is paid for
+                misalignment = grasp_misalignment(tcp_t, float(cube_rpy[2]))
             terms = {
                 "move_cost": -w.move_cost,
                 "effort": -w.effort_cost * path_length,
@@ -480,8 +468,10 @@ class _PandaPickPlaceScene(gym.Env):
                 "success": w.success_bonus if success else 0.0,
                 "approach": 0.0 if carrying or success else w.approach_gain * (self._d_tcp_cube - d_tcp_cube),
                 "transport": w.transport_gain * (self._d_cube_tray - d_cube_tray) if carrying or success else 0.0,
+                "grip": grip,
+                "align": 0.0 if carrying or success else w.align_gain * (self._misalignment - misalignment),
             }
-        self._d_tcp_cube, self._d_cube_tray = d_tcp_cube, d_cube_tray
+        self._d_tcp_cube, self._d_cube_tray, self._misalignment = d_tcp_cube, d_cube_tray, misalignment
         return float(sum(terms.values())), terms
 
     def _check_action(self, action) -> np.ndarray:

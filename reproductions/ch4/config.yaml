@@ -90,7 +90,14 @@ algorithms:
 # so exploration scale, rollout length, discount and the shaped reward's weights are what is searched,
 # and SB3's VecNormalize (observations: joint angles and velocities, poses and a move counter on very
 # different scales; PPO also its rewards), as rl-baselines3-zoo normalizes many of its PPO entries.
-# The thesis's reward structure (Section 4.4) stays: only its weights move.
+# The thesis's reward structure (Section 4.4) stays: only its weights move, including the two terms of
+# its list that the first reading left out (envs/panda/reward.py): a bonus for gripping the cube before
+# any lift (grip_bonus) and progress of the gripper's alignment with a grasp (align_gain), 0 by default.
+# How narrow the task is (python -m envs.panda.check_scripted --episodes 100 --reward shaped --noise S):
+# the scripted policy with Gaussian noise of S (action units) on every move succeeds in 99 % of 100
+# episodes at S = 0.02, 50 % at 0.05, 15 % at 0.1, 0 % at 0.2 (cube lifted in 3 %) and 0.4, so PPO-IK's initial log std is
+# drawn from [-3, -1] (std 0.05-0.37) rather than around 1: a first search with [-2, 0] (5 trials,
+# superseded) had its widest trial end every evaluation episode with a crash in the first move.
 searches:
   ppo_ik:
     base: ppo
@@ -106,12 +113,14 @@ searches:
       hyperparams.gae_lambda: {choice: [0.8, 0.9, 0.95, 1.0]}
       hyperparams.ent_coef: {log_uniform: [1.0e-5, 1.0e-2]}
       hyperparams.clip_range: {choice: [0.1, 0.2, 0.3]}
-      hyperparams.policy_kwargs.log_std_init: {uniform: [-2.0, 0.0]}
+      hyperparams.policy_kwargs.log_std_init: {uniform: [-3.0, -1.0]}
       hyperparams.policy_kwargs.net_arch: {choice: [{pi: [64, 64], vf: [64, 64]}, {pi: [256, 256], vf: [256, 256]}]}
       env_kwargs.shaped.approach_gain: {uniform: [1.0, 8.0]}
       env_kwargs.shaped.grasp_bonus: {uniform: [1.0, 10.0]}
       env_kwargs.shaped.transport_gain: {uniform: [2.0, 8.0]}
       env_kwargs.shaped.collision_early: {uniform: [1.0, 10.0]}
+      env_kwargs.shaped.grip_bonus: {uniform: [0.0, 5.0]}
+      env_kwargs.shaped.align_gain: {uniform: [0.0, 2.0]}
       normalize.norm_obs: {choice: [true, false]}
       normalize.norm_reward: {choice: [true, false]}
   # The same effort for TD3-IK and for the joint-control baselines (30 trials of about the same wall time)
@@ -131,6 +140,8 @@ searches:
       env_kwargs.shaped.grasp_bonus: {uniform: [1.0, 10.0]}
       env_kwargs.shaped.transport_gain: {uniform: [2.0, 8.0]}
       env_kwargs.shaped.collision_early: {uniform: [1.0, 10.0]}
+      env_kwargs.shaped.grip_bonus: {uniform: [0.0, 5.0]}
+      env_kwargs.shaped.align_gain: {uniform: [0.0, 2.0]}
       normalize.norm_obs: {choice: [true, false]}
   td3_joint:
     base: td3
@@ -158,6 +169,8 @@ searches:
       env_kwargs.shaped.grasp_bonus: {uniform: [1.0, 10.0]}
       env_kwargs.shaped.transport_gain: {uniform: [2.0, 8.0]}
       env_kwargs.shaped.collision_early: {uniform: [1.0, 10.0]}
+      env_kwargs.shaped.grip_bonus: {uniform: [0.0, 5.0]}
+      env_kwargs.shaped.align_gain: {uniform: [0.0, 2.0]}
       normalize.norm_obs: {choice: [true, false]}
       normalize.norm_reward: {choice: [true, false]}
 
