@@ -28,7 +28,11 @@ NOTES = """
   Wall-clock time includes the periodic evaluations (the harness records no split); both variants evaluate
   about 10 times per run.
 - **Rewards.** Figures 4.3/4.4 and the smoothness use the shaped reward of Section 4.4 (our weights,
-  `envs/panda/pick_place.py: ShapedReward`); in the joint env the per-action time cost is scaled by 8/400 so
+  `envs/panda/reward.py: ShapedReward`, which says how each factor of the section's list is read). Two
+  readings of "successfully gripping the target object" are offered: a bonus once the cube is held off the
+  table (`grasp_bonus`, the quick profile's only one) and a bonus when the gripper first closes on it
+  (`grip_bonus`); "alignment" is the progress of the gripper's orientation towards a top-down grasp
+  (`align_gain`). The last two are 0 unless a profile or a search trial sets them; in the joint env the per-action time cost is scaled by 8/400 so
   that an episode costs the same as in RL-IK (with the RL-IK value a crash would be cheaper than living, which
   would teach the joint agent suicide). The naive reward is the formula of Section 2.1.4.2 with c = 10.
 - **Verdicts** are computed from the records by `reproductions/ch4/common.py` with the harness's rules
