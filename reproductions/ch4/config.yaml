@@ -306,8 +306,9 @@ experiments:
     thesis_ids: ["Fig 4.3"]
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t00, ppo_ik_t01], seeds: [100], hyperparams: {ppo_ik: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
-      # ~15 min a trial at 7 moves/s, 30 trials ~7.5 CPU-hours
-      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6144, eval_freq: 768, checkpoint_freq: 1536, estimated_steps_per_s: {ppo_ik: 6.5}}
+      # planned at ~15 min a trial (7 moves/s); the first five trials (of a superseded space) took 2.5-11 min,
+      # 18 moves/s on average (evaluation included): 30 trials ~3 CPU-hours
+      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6144, eval_freq: 768, checkpoint_freq: 1536, estimated_steps_per_s: {ppo_ik: 18}}
   # The same search effort for the other variants: 30 trials each, about the wall time of a PPO-IK trial
   # (~15 min at the rates measured for the quick profile).
   search_td3_ik:
