@@ -6,21 +6,25 @@ A sweep resumed from a checkpoint continues with whatever code is checked out, s
 loss) would splice two implementations into one curve. Such changes must be opt-in flags, off by
 default.
 
-The digests below were produced by commit 4d10d77's ``agents/cdsac/cdsac.py`` (the code of the
-chapter 3 medium sweep) on torch 2.13.0 (CPU build, one thread), with::
-
-    .venv/bin/python -m tests.test_cdsac_pinned
-
-which prints the digest of every case. Another CPU or torch build may round differently (another
-SIMD path in the matrix products), so the test is skipped unless torch is 2.13.0 and the CPU is the
-one that produced the digests: the digest of a plain matrix product, pinned beside them, checks that.
+The reference is commit 4d10d77's ``agents/`` (the code of the chapter 3 medium sweep), taken from
+the repository's history with ``git archive`` and run in a subprocess beside the checked-out code on
+the same machine: a CPU or torch build that rounds differently (another SIMD path in the matrix
+products) rounds both alike, so the check holds on any machine (digests pinned on one machine's
+CPU stopped matching on another whose 64 x 64 matrix products rounded the same). Without git or that
+commit (an export of the tree without history) the test is skipped and says why.
+``python -m tests.test_cdsac_pinned [case ...]`` prints the digests of the code on ``sys.path``.
 """
 
 from __future__ import annotations
 
 import hashlib
+import io
+import os
 import struct
+import subprocess
 import sys
+import tarfile
+from pathlib import Path
 
 import pytest
 import torch as th
@@ -28,27 +32,20 @@ from stable_baselines3.common.logger import Logger
 
 from agents.cdsac import CDSAC
 
-#: sha256 of a seeded (64 x 64) @ (64 x 64) float32 product: tells whether this machine's matrix
-#: products round as on the machine that produced the digests below.
-MATMUL_DIGEST = "d3090a2506289cc54bbae4eb3b6c3e6b98f3eb9b63f21cdc8353552a729697f5"
+REFERENCE_COMMIT = "4d10d77"
+ROOT = Path(__file__).resolve().parents[1]
 
-#: case -> (constructor options, sha256 of parameters, optimiser states, logged values and Ψ samples)
+#: case -> constructor options
 CASES: dict[str, dict] = {
     "closed": {},
     "grid": {"cramer": "grid"},
     "auto_alpha": {"ent_coef": "auto"},
     "sac_mode": {"distributional": False},
 }
-DIGESTS = {
-    "closed": "086696a589da8ff32004d19e2a4a3ac1fc3b5b6a5a77401dfa52499cf27a81bf",
-    "grid": "c3a75957b44c81d64fcd74c44f78a3bbbc3fb4928fa0130fd98d767f5faf2fe5",
-    "auto_alpha": "48a0aebf8cd91b1abfb039db2cb1aa9da66ec0df26ca29de9d53b2010fb55bc0",
-    # SAC mode's parameters and optimiser states are 4d10d77's (checked with torch.equal); its logged
-    # critic loss is SB3's sum of the per-critic mean squared errors since commit "CDSAC.train() as
-    # SB3's SAC.train()", which rounds in the last bit unlike 4d10d77's mean over both critics × 2
-    # (4d10d77's digest: 87f61e6a05c7e0e3d71100cbb2d59b805375657ba48593d8e089b3f9bf7e4b06).
-    "sac_mode": "28e05dfdc0b22bf3bb24ad8daa0058c7c381614f767e079d6a44f11ae9ecc768",
-}
+#: SAC mode's parameters and optimiser states are 4d10d77's; its logged critic loss is SB3's sum of the
+#: per-critic mean squared errors since commit "CDSAC.train() as SB3's SAC.train()", which rounds in the
+#: last bit unlike 4d10d77's mean over both critics x 2, so its logs are left out of the comparison.
+WITHOUT_LOGS = {"sac_mode"}
 
 STEPS = 300
 LEARNING_STARTS = 100
@@ -67,14 +64,10 @@ class RecordingLogger(Logger):
         super().record(key, value, exclude)
 
 
-def matmul_digest() -> str:
-    generator = th.Generator().manual_seed(0)
-    a, b = th.randn(64, 64, generator=generator), th.randn(64, 64, generator=generator)
-    return hashlib.sha256((a @ b).numpy().tobytes()).hexdigest()
-
-
-def run_digest(env_id: str = "Pendulum-v1", steps: int = STEPS, learning_starts: int = LEARNING_STARTS, **options) -> str:
-    """Train C-DSAC (thesis networks, batch 256) for ``steps`` steps and hash what it leaves."""
+def run_digest(env_id: str = "Pendulum-v1", steps: int = STEPS, learning_starts: int = LEARNING_STARTS, logs: bool = True,
+               **options) -> str:
+    """Train C-DSAC (thesis networks, batch 256) for ``steps`` steps and hash what it leaves (the logged
+    values only with ``logs``)."""
     th.set_num_threads(1)
     model = CDSAC("MlpPolicy", env_id, learning_starts=learning_starts, seed=0, device="cpu", **options)
     logger = RecordingLogger()
@@ -90,21 +83,55 @@ def run_digest(env_id: str = "Pendulum-v1", steps: int = STEPS, learning_starts:
         for state in optimizer.state_dict()["state"].values():
             for key in sorted(state):
                 digest.update(key.encode() + state[key].numpy().tobytes())
-    for key, value in logger.records:
+    for key, value in logger.records if logs else []:
         digest.update(key.encode() + struct.pack("<d", value))
     digest.update(model.psi_samples.tobytes())
     return digest.hexdigest()
 
 
-@pytest.mark.skipif(th.__version__.split("+")[0] != "2.13.0" or matmul_digest() != MATMUL_DIGEST,
-                    reason="the digests were produced with torch 2.13.0 on another CPU's rounding")
+def case_digest(case: str) -> str:
+    return run_digest(logs=case not in WITHOUT_LOGS, **CASES[case])
+
+
+@pytest.fixture(scope="module")
+def reference_digests(tmp_path_factory) -> dict[str, str]:
+    """The digest of every case, computed by the reference commit's ``agents/`` on this machine."""
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", REFERENCE_COMMIT, "agents"], capture_output=True)
+    if archive.returncode != 0:
+        pytest.skip(f"the reference implementation needs git history with commit {REFERENCE_COMMIT}: "
+                    f"{archive.stderr.decode(errors='replace').strip()}")
+    tree = tmp_path_factory.mktemp(f"cdsac_{REFERENCE_COMMIT}")
+    with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
+        tar.extractall(tree, filter="data")
+    # the reference's ``agents`` first on the path, this checkout (for this module) after it; the working
+    # directory is the extracted tree, so nothing of the checked-out ``agents`` comes before it
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tree), str(ROOT)])}
+    out = subprocess.run([sys.executable, "-m", "tests.test_cdsac_pinned", *CASES], cwd=tree, env=env,
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    lines = [line.split() for line in out.stdout.splitlines() if line.strip()]
+    assert lines[0] == ["agents", str(tree / "agents" / "__init__.py")], lines[0]  # really the reference's code
+    return {case: digest for case, digest in lines[1:]}
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("case", list(CASES))
-def test_same_seed_gives_the_pinned_parameters_and_logs(case):
-    assert run_digest(**CASES[case]) == DIGESTS[case]
+def test_same_seed_gives_the_reference_parameters_and_logs(case, reference_digests):
+    assert case_digest(case) == reference_digests[case]
+
+
+def test_a_changed_bit_changes_the_digest():
+    """The digest sees what it pins: one more step changes it, the logs are part of it."""
+    short = dict(steps=LEARNING_STARTS + 3)
+    assert run_digest(**short) == run_digest(**short)
+    assert run_digest(**short) != run_digest(steps=LEARNING_STARTS + 4)
+    assert run_digest(**short) != run_digest(logs=False, **short)
 
 
 if __name__ == "__main__":
-    print(f'MATMUL_DIGEST = "{matmul_digest()}"')
-    for case, options in CASES.items():
-        print(f'    "{case}": "{run_digest(**options)}",', flush=True)
+    import agents
+
+    print("agents", agents.__file__)
+    for case in sys.argv[1:] or CASES:
+        print(case, case_digest(case), flush=True)
     sys.exit(0)
