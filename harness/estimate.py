@@ -14,7 +14,11 @@ from harness.config import Job
 from harness.records import Record
 
 # steps/s on Hopper-v4 (one core, updates included); heavier envs are scaled by ENV_FACTOR.
-DEFAULT_STEPS_PER_S = {"sac": 60.0, "td3": 100.0, "ddpg": 110.0, "ppo": 700.0, "tqc": 35.0, "cdsac": 60.0}
+# dsact, sql: chapter 3's quick records (66 and 81 steps/s beside a second job); crossq: the paper's
+# (2048, 2048) critics (chapter 3's config), 0.9 steps/s measured beside two other jobs, so about 1 on
+# one core of its own; with (256, 256) critics it runs at about 45.
+DEFAULT_STEPS_PER_S = {"sac": 60.0, "td3": 100.0, "ddpg": 110.0, "ppo": 700.0, "tqc": 35.0, "cdsac": 60.0,
+                       "dsact": 65.0, "sql": 80.0, "crossq": 1.0}
 ENV_FACTOR = {"Humanoid-v4": 0.55, "Ant-v4": 0.8}
 # Fixed cost per job: interpreter start, imports, env construction.
 JOB_OVERHEAD_S = 6.0
