@@ -123,12 +123,13 @@ searches:
       env_kwargs.shaped.align_gain: {uniform: [0.0, 2.0]}
       normalize.norm_obs: {choice: [true, false]}
       normalize.norm_reward: {choice: [true, false]}
-  # The same effort for TD3-IK and for the joint-control baselines (30 trials of about the same wall time)
-  td3_ik:
+  # The same effort for TD3-IK and for the joint-control baselines (30 trials of about the same wall time);
+  # TD3 joint first: its space is the one TD3-IK starts from
+  td3_joint:
     base: td3
     trials: 30
-    sampler_seed: 1
-    description: TD3-IK, shaped reward
+    sampler_seed: 2
+    description: TD3, joint control, shaped reward
     space: &td3_space
       hyperparams.learning_rate: {log_uniform: [1.0e-4, 3.0e-3]}
       hyperparams.batch_size: {choice: [64, 100, 256]}
@@ -143,12 +144,16 @@ searches:
       env_kwargs.shaped.grip_bonus: {uniform: [0.0, 5.0]}
       env_kwargs.shaped.align_gain: {uniform: [0.0, 2.0]}
       normalize.norm_obs: {choice: [true, false]}
-  td3_joint:
+  td3_ik:
     base: td3
     trials: 30
-    sampler_seed: 2
-    description: TD3, joint control, shaped reward
-    space: *td3_space
+    sampler_seed: 1
+    description: TD3-IK, shaped reward
+    # Exploration noise from [0.02, 0.3] on the IK env (the noise check above: with 0.2 the scripted
+    # policy lifts the cube in 3 % of episodes, so wider noise would fill the buffer with no grasp at all)
+    space:
+      <<: *td3_space
+      hyperparams.action_noise.sigma: {uniform: [0.02, 0.3]}
   ppo_joint:
     base: ppo
     trials: 30
