@@ -63,8 +63,9 @@ def build(ctx: ReportContext) -> Artefact:
 
     plotting.style()
     md, files, all_rows = [], [], []
-    fig, axes = plt.subplots(1, len(present), figsize=(4.6 * len(present), 3.3), squeeze=False)
-    for ax, exp in zip(axes[0], present):
+    # success on top (what the claim is about); the return below shows how far trials got where none succeeds
+    fig, axes = plt.subplots(2, len(present), figsize=(4.6 * len(present), 5.8), squeeze=False, sharex="col")
+    for ax, ax_ret, exp in zip(axes[0], axes[1], present):
         rows = trial_rows(ctx, cur, exp)
         all_rows += rows
         spec = (ctx.cfg.get("searches") or {}).get(exp[len(PREFIX):], {})
@@ -90,14 +91,17 @@ def build(ctx: ReportContext) -> Artefact:
         for r in rows:
             c = sub[sub["algorithm"] == r["trial"]].sort_values("step")
             top = r is best
-            ax.plot(c["step"], c["eval_is_success"] if "eval_is_success" in c else c["eval_return_mean"],
-                    color="#d62728" if top else "#7f7f7f", lw=1.6 if top else 0.6, alpha=1.0 if top else 0.5,
-                    label=f"best: {r['trial']}" if top else None, zorder=3 if top else 1)
-        ax.set_xlabel("env steps (moves)")
+            look = dict(color="#d62728" if top else "#7f7f7f", lw=1.6 if top else 0.6, alpha=1.0 if top else 0.5,
+                        label=f"best: {r['trial']}" if top else None, zorder=3 if top else 1)
+            if "eval_is_success" in c:
+                ax.plot(c["step"], c["eval_is_success"], **look)
+            ax_ret.plot(c["step"], c["eval_return_mean"], **look)
         ax.set_ylabel("evaluation success rate")
         ax.set_ylim(-0.05, 1.05)
         ax.set_title(f"{exp}: {len(rows)} trials", fontsize=8)
         ax.legend(loc="upper left", fontsize=7)
+        ax_ret.set_xlabel("env steps (moves)")
+        ax_ret.set_ylabel("evaluation return")
     files += plotting.save(fig, ctx.figures_dir / "search")
     table = ctx.tables_dir / "search.csv"
     write_csv_atomic(table, all_rows)
@@ -105,7 +109,10 @@ def build(ctx: ReportContext) -> Artefact:
     status = "generated" if all(r["state"] == "complete" for r in all_rows) else "partial"
     md.insert(0, "Random search (`searches:` in `config.yaml`, `harness/search.py`) on seed 100, which no reported run "
                  "uses; a trial's outcome is the mean of its last 3 evaluations. Columns after `hours` are the trial's "
-                 "drawn values (hyperparameters and the shaped reward's weights).\n")
+                 "drawn values (hyperparameters and the shaped reward's weights). A trial's return is paid by its own "
+                 "reward weights, so returns compare a trial's curve with itself, not trials with each other: where no "
+                 "trial succeeds or lifts the cube, the ranking by return is a weak one. The figure: success rate "
+                 "(top) and return (bottom) of every trial, the best in red.\n")
     best_all = max(all_rows, key=lambda r: (r["success_last"], r["lifted_last"]))
     return Artefact(ID, TITLE, status, files=files, budget=f"{len(all_rows)} trials, seed 100",
                     ours=f"best success (last 3): {common.fmt(best_all['success_last'])} ({best_all['trial']})",
