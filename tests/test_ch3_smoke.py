@@ -12,7 +12,7 @@ pytestmark = pytest.mark.slow
 
 def test_reproduce_ch3_smoke(tmp_path):
     p = subprocess.run(harness_cmd("run", "ch3", "--profile", "smoke", "--results", str(tmp_path), "--no-progress"),
-                       capture_output=True, text=True, cwd=ROOT, timeout=900)
+                       capture_output=True, text=True, cwd=ROOT, timeout=1800)  # 48 jobs: ~5 min idle, 14.5 min seen beside two sweeps
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     assert "failed 0" in p.stdout
     out = tmp_path / "smoke" / "ch3"
