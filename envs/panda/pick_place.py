@@ -383,10 +383,11 @@ class _PandaPickPlaceScene(gym.Env):
         self._smooth.reset(q)
         self._smooth_coarse.reset(q)
         self._cube_lifted = False
-        cube_pos, _ = self._cube_pose()
-        self._d_tcp_cube = float(np.linalg.norm(self._tcp_pose(q)[:3, 3] - cube_pos))
+        cube_pos, cube_rpy = self._cube_pose()
+        tcp = self._tcp_pose(q)
+        self._d_tcp_cube = float(np.linalg.norm(tcp[:3, 3] - cube_pos))
         self._d_cube_tray = float(np.linalg.norm(cube_pos - TRAY_CENTER - [0, 0, CUBE_HALF]))
-        self._misalignment = grasp_misalignment(self._tcp_pose(q), float(self._cube_pose()[1][2]))
+        self._misalignment = grasp_misalignment(tcp, float(cube_rpy[2]))
         return self._observation(), self._info(None)
 
     def _info(self, termination, **extra) -> dict:
