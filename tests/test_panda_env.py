@@ -99,6 +99,36 @@ def test_cube_starts_in_its_region(joint_env):
         assert obs[30] == 0
 
 
+@pytest.mark.parametrize("scale", [0.0, 0.5])
+def test_start_region_shrinks_the_draw_about_its_centre(scale):
+    """start_region scales the cube's start (x, y, yaw) about the region's centre; 0 is a fixed start."""
+    full, small = P.PandaPickPlaceWallIKEnv(), P.PandaPickPlaceWallIKEnv(start_region=scale)
+    centre = 0.5 * (P.CUBE_START_LOW + P.CUBE_START_HIGH)
+    try:
+        for seed in range(6):
+            a, _ = full.reset(seed=seed)
+            b, _ = small.reset(seed=seed)
+            # the same random stream: the shrunk start is the full start pulled towards the centre
+            want = centre + scale * (np.array([a[21], a[22], a[26]]) - centre)
+            np.testing.assert_allclose([b[21], b[22], b[26]], want, atol=2e-4)
+        # a fixed start is solved by the scripted policy like any other
+        obs, _ = small.reset(seed=123)
+        for _ in range(P.IK_MAX_MOVES):
+            obs, _, terminated, truncated, info = small.step(P.scripted_ik_policy(obs))
+            if terminated or truncated:
+                break
+        assert info["termination"] == "success"
+    finally:
+        full.close()
+        small.close()
+
+
+@pytest.mark.parametrize("bad", [-0.1, 1.5, float("nan"), True, "0"])
+def test_start_region_rejects_bad_values(bad):
+    with pytest.raises(ValueError, match="start_region must be a number in \\[0, 1\\]"):
+        P.PandaPickPlaceWallEnv(start_region=bad)
+
+
 def test_ik_move_into_the_wall_ends_in_collision(ik_env):
     ik_env.reset(seed=0)
     _, r, terminated, truncated, info = ik_env.step(P.ik_action([0.55, P.WALL_CENTER[1], P.TABLE_TOP + 0.1]))

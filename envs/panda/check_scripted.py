@@ -27,10 +27,10 @@ import numpy as np
 from .pick_place import PandaPickPlaceWallIKEnv, scripted_ik_policy
 
 
-def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0) -> dict:
+def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0, start_region: float = 1.0) -> dict:
     if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not math.isfinite(noise) or noise < 0:
         raise ValueError(f"noise must be a finite number >= 0 (a standard deviation in action units), got {noise!r}")
-    env = PandaPickPlaceWallIKEnv(reward=reward)
+    env = PandaPickPlaceWallIKEnv(reward=reward, start_region=start_region)
     rng = np.random.default_rng(seed)
     causes = collections.Counter()
     returns = []
@@ -54,6 +54,7 @@ def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0)
     return {
         "episodes": episodes,
         "noise": float(noise),
+        "start_region": env.start_region,
         "success_rate": causes["success"] / episodes,
         "lift_rate": lifted / episodes,
         "terminations": dict(causes),
@@ -69,13 +70,19 @@ def main(argv=None) -> int:
     parser.add_argument("--reward", choices=("naive", "shaped"), default="naive")
     parser.add_argument("--noise", type=float, default=0.0, metavar="S",
                         help="std of Gaussian noise added to every action (action units); default 0")
+    parser.add_argument("--start-region", type=float, default=1.0, metavar="F",
+                        help="scale of the cube's start region about its centre, in [0, 1] (0: a fixed start); default 1")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes must be at least 1, got {args.episodes}")
     if not math.isfinite(args.noise) or args.noise < 0:
         parser.error(f"--noise must be a finite number >= 0, got {args.noise}")
-    res = run(args.episodes, args.seed, args.reward, args.noise)
+    if not 0.0 <= args.start_region <= 1.0:
+        parser.error(f"--start-region must lie in [0, 1], got {args.start_region}")
+    res = run(args.episodes, args.seed, args.reward, args.noise, args.start_region)
     noisy = f" with action noise {res['noise']:g}" if res["noise"] else ""
+    if res["start_region"] != 1.0:
+        noisy += f", start region x{res['start_region']:g}"
     print(
         f"scripted policy{noisy}: {res['success_rate']:.1%} success, cube lifted in {res['lift_rate']:.1%}, "
         f"over {res['episodes']} episodes ({res['terminations']}), mean return {res['mean_return']:.2f}, "

@@ -4,7 +4,10 @@ The robot stands on a table.  A small cube (5 cm, ``cube_small.urdf``) starts in
 a region in front of the robot; a red wall separates that region from a tray
 (``tray/traybox.urdf`` at half size).  The cube must be picked up, carried over
 the wall and released in the tray without the arm or gripper touching the
-table, the wall or the tray.
+table, the wall or the tray.  The cube's start (x, y, yaw) is drawn at every reset from
+:data:`CUBE_START_LOW` .. :data:`CUBE_START_HIGH`; ``start_region`` (default 1) shrinks that
+region about its centre, and ``start_region=0`` starts the cube at the centre every episode (the
+thesis does not say whether its object's start varies, so both readings are offered).
 
 Frames and units: metres, radians, the world frame of PyBullet (z up).  The
 robot base (``panda_link0``) sits at :data:`ROBOT_BASE` with identity
@@ -187,7 +190,7 @@ class _PandaPickPlaceScene(gym.Env):
     max_moves: int
 
     def __init__(self, reward: str = "naive", collision_penalty: float = 10.0, shaped: ShapedReward | None = None,
-                 render_mode: str | None = None):
+                 start_region: float = 1.0, render_mode: str | None = None):
         if reward not in _REWARDS:
             raise ValueError(f"unknown reward {reward!r}; accepted: {', '.join(_REWARDS)}")
         if not isinstance(collision_penalty, (int, float)) or not math.isfinite(collision_penalty) or collision_penalty < 0:
@@ -200,8 +203,13 @@ class _PandaPickPlaceScene(gym.Env):
             shaped = ShapedReward(**shaped)  # checks and converts each value
         if shaped is not None and not isinstance(shaped, ShapedReward):
             raise ValueError(f"shaped must be a ShapedReward or a mapping of its fields, got {type(shaped).__name__}")
+        if isinstance(start_region, bool) or not isinstance(start_region, (int, float)) \
+                or not 0.0 <= start_region <= 1.0:
+            raise ValueError(f"start_region must be a number in [0, 1] (1: the whole start region, 0: a fixed start at "
+                             f"its centre), got {start_region!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"unknown render_mode {render_mode!r}; accepted: None, rgb_array")
+        self.start_region = float(start_region)
         self.reward_type = reward
         self.collision_penalty = float(collision_penalty)
         self.shaped = shaped or ShapedReward()
@@ -366,7 +374,11 @@ class _PandaPickPlaceScene(gym.Env):
     # -- gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        x, y, yaw = self.np_random.uniform(CUBE_START_LOW, CUBE_START_HIGH)
+        start = self.np_random.uniform(CUBE_START_LOW, CUBE_START_HIGH)
+        if self.start_region != 1.0:  # shrink the draw towards the region's centre (the same random stream)
+            centre = 0.5 * (CUBE_START_LOW + CUBE_START_HIGH)
+            start = centre + self.start_region * (start - centre)
+        x, y, yaw = start
         self._reset_bodies([x, y, TABLE_TOP + CUBE_HALF], yaw)
         self._q_target = HOME.copy()
         self._gripper_open = True

@@ -26,6 +26,14 @@ envs:
     label: RL-IK, shaped reward
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
     kwargs: {reward: shaped}
+  # The second reading of the task's start (the thesis does not say whether the object's start varies
+  # between episodes; Fig 2.1 shows one scene): the cube starts at the centre of its region every
+  # episode (x 0.5, y -0.225, yaw 0), so a fixed sequence of eight moves solves it. The envs above draw
+  # the start from the whole region (x 0.40-0.60, y -0.30 to -0.15, yaw +-45 degrees) at every reset.
+  PandaPickPlaceWallIK-shaped-fixed-v0:
+    label: RL-IK, shaped reward, fixed start
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: shaped, start_region: 0.0}
   # RL-IK with the naive reward of Section 2.1.4.2: r = col - d + I_goal - n (1 - I_goal), c = 10.
   PandaPickPlaceWallIK-naive-v0:
     label: RL-IK, naive reward
@@ -313,6 +321,20 @@ experiments:
       smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t00, ppo_ik_t01], seeds: [100], hyperparams: {ppo_ik: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
       # planned at ~15 min a trial (7 moves/s); the first five trials (of a superseded space) took 2.5-11 min,
       # 18 moves/s on average (evaluation included): 30 trials ~3 CPU-hours
+      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6144, eval_freq: 768, checkpoint_freq: 1536, estimated_steps_per_s: {ppo_ik: 18}}
+  # The same 30 PPO-IK settings on the fixed-start reading of the task (envs above): a cube that starts
+  # anywhere in its region asks the policy to place the gripper within ~1 cm of a position it reads from
+  # the observation (the noise check: 0.05 action units, 1.5 cm, halves the scripted policy's success),
+  # which none of the 30 trials learnt in 6144 moves; with a fixed start the task is an open-loop
+  # sequence of eight poses. Same trials (same drawn values, same hashes of their settings), other env.
+  search_ppo_ik_fixed:
+    kind: rl
+    description: "The PPO-IK search's 30 settings on the fixed-start task (the cube starts at the centre of its region), 6144 moves each"
+    algorithms: [ppo_ik]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t00], seeds: [100], hyperparams: {ppo_ik: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
       medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6144, eval_freq: 768, checkpoint_freq: 1536, estimated_steps_per_s: {ppo_ik: 18}}
   # The same search effort for the other variants: 30 trials each, about the wall time of a PPO-IK trial
   # (~15 min at the rates measured for the quick profile).

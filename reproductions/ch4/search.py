@@ -68,7 +68,10 @@ def build(ctx: ReportContext) -> Artefact:
     for ax, ax_ret, exp in zip(axes[0], axes[1], present):
         rows = trial_rows(ctx, cur, exp)
         all_rows += rows
-        spec = (ctx.cfg.get("searches") or {}).get(exp[len(PREFIX):], {})
+        # the search whose trials the experiment runs: search_<name> runs <name>'s, and another experiment
+        # may run the same trials elsewhere (search_ppo_ik_fixed: ppo_ik's on the fixed-start task)
+        name = ((ctx.cfg["algorithms"].get(rows[0]["trial"]) or {}).get("search") or {}).get("name", exp[len(PREFIX):])
+        spec = (ctx.cfg.get("searches") or {}).get(name, {})
         planned = int(spec.get("trials", len(rows)))
         done = sum(r["state"] == "complete" for r in rows)
         keys = [k for k in rows[0] if k not in ("experiment", "trial", "index", "state", "moves", "hours", "success_last",
@@ -80,7 +83,7 @@ def build(ctx: ReportContext) -> Artefact:
                  f"{r['hours']:.2f}", *(_fmt_value(r.get(k)) for k in keys)] for i, r in enumerate(rows)]
         best = rows[0]
         solved = [r for r in rows if r["success_last"] >= common.SOLVED]
-        what = spec.get("description") or ctx.cfg["experiments"][exp].get("description", "")
+        what = (spec.get("description") if exp == PREFIX + name else None) or ctx.cfg["experiments"][exp].get("description", "")
         md += [f"**`{exp}`** ({what}): {done} of {planned} trials complete"
                f"{'' if len(rows) == done else f', {len(rows) - done} running'}; trials with a last-window success rate "
                f"of at least {common.SOLVED}: {len(solved)}. Best: `{best['trial']}` (success {common.fmt(best['success_last'])}, "
