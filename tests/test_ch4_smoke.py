@@ -224,3 +224,25 @@ def test_reproduce_ch4_smoke(tmp_path):
     # the termination causes and smoothness reached the curves
     curve = next((out / "ppo_ik").glob("*/curve.csv")).read_text().splitlines()[0]
     assert "eval_termination=" in curve and "eval_joint_log_dimensionless_jerk" in curve and "eval_is_success" in curve
+
+
+def test_search_rows_are_one_per_setting_and_env(tmp_path):
+    """A setting run on both readings of the start is two rows, each read from its own curve and ranked."""
+    from harness.config import load_chapter
+    from harness.report import ReportContext
+    from reproductions.ch4 import search
+
+    cfg = load_chapter("ch4")
+    ctx = ReportContext("ch4", "medium", tmp_path, cfg, {}, tmp_path)
+    fixed, rand = "PandaPickPlaceWallIK-shaped-fixed-v0", "PandaPickPlaceWallIK-shaped-v0"
+    rows = []
+    for env, success in ((fixed, 1.0), (rand, 0.0)):
+        rows += _run("search_ppo_ik_long", 100, [(k * 3072, k * 0.05, {"eval_is_success": success if k > 2 else 0.0,
+                                                                       "eval_cube_lifted": success,
+                                                                       "eval_return_mean": 10.0 * success})
+                                                 for k in range(1, 6)], algorithm="ppo_ik_t25", env=env)
+    got = search.trial_rows(ctx, _curves(rows), "search_ppo_ik_long")
+    assert [(r["trial"], r["env"]) for r in got] == [("ppo_ik_t25", fixed), ("ppo_ik_t25", rand)]
+    assert [r["success_last"] for r in got] == [1.0, 0.0]
+    assert got[0]["moves"] == 5 * 3072 and got[0]["learning_rate"] == cfg["algorithms"]["ppo_ik_t25"]["search"]["values"][
+        "hyperparams.learning_rate"]

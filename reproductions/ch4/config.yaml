@@ -336,6 +336,18 @@ experiments:
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t00], seeds: [100], hyperparams: {ppo_ik: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
       medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6144, eval_freq: 768, checkpoint_freq: 1536, estimated_steps_per_s: {ppo_ik: 18}}
+  # Stage 2: 6144 moves are 12 to 96 PPO updates, a screening budget. The three best settings of the
+  # PPO-IK search by its ranking (t25, the only one to lift the cube, then t12 and t13 by return) rerun
+  # with 8x the moves, on both readings of the start (fixed start first: its moves are faster). Seed 100.
+  search_ppo_ik_long:
+    kind: rl
+    description: "Stage 2 of the PPO-IK search: its three best settings (t25, t12, t13) with 49152 moves each, fixed and random start"
+    algorithms: [ppo_ik_t25, ppo_ik_t12, ppo_ik_t13]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-v0, PandaPickPlaceWallIK-shaped-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t25], envs: [PandaPickPlaceWallIK-shaped-fixed-v0], seeds: [100], hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
+      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 49152, eval_freq: 3072, checkpoint_freq: 6144, estimated_steps_per_s: {ppo_ik_t25: 18, ppo_ik_t12: 18, ppo_ik_t13: 18}}
   # The same search effort for the other variants: 30 trials each, about the wall time of a PPO-IK trial
   # (~15 min at the rates measured for the quick profile).
   search_td3_ik:

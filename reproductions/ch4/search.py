@@ -14,6 +14,7 @@ from __future__ import annotations
 import pandas as pd
 
 from harness import plotting
+from harness.config import resolve_jobs
 from harness.records import write_csv_atomic
 from harness.report import Artefact, ReportContext
 from reproductions.ch4 import common
@@ -24,13 +25,15 @@ PREFIX = "search_"
 
 
 def trial_rows(ctx: ReportContext, cur: pd.DataFrame, experiment: str) -> list[dict]:
+    """One row per record of ``experiment``: a setting on one env (an experiment may run its settings
+    on several envs, e.g. both readings of the cube's start)."""
     rows = []
     sub = cur[cur["experiment"] == experiment]
-    for algo, c in sub.groupby("algorithm"):
+    for (algo, env), c in sub.groupby(["algorithm", "env"]):
         spec = (ctx.cfg["algorithms"].get(algo) or {}).get("search") or {}
         c = c.sort_values("step")
         last = c.tail(common.WINDOW)
-        row = {"experiment": experiment, "trial": algo, "index": spec.get("trial"), "state": c["state"].iloc[0],
+        row = {"experiment": experiment, "trial": algo, "env": env, "index": spec.get("trial"), "state": c["state"].iloc[0],
                "moves": int(c["step"].max()), "hours": float(c["wall_time_s"].max()) / 3600.0,
                "success_last": float(last["eval_is_success"].mean()) if "eval_is_success" in c else float("nan"),
                "success_best": float(c["eval_is_success"].max()) if "eval_is_success" in c else float("nan"),
@@ -41,6 +44,10 @@ def trial_rows(ctx: ReportContext, cur: pd.DataFrame, experiment: str) -> list[d
         rows.append(row)
     key = lambda r: tuple(-(x if x == x else -1.0) for x in (r["success_last"], r["lifted_last"], r["return_last"]))  # noqa: E731
     return sorted(rows, key=key)
+
+
+def _env_label(ctx: ReportContext, env_id: str) -> str:
+    return (ctx.cfg["envs"].get(env_id) or {}).get("label", env_id)
 
 
 def _fmt_value(v) -> str:
@@ -72,30 +79,33 @@ def build(ctx: ReportContext) -> Artefact:
         # may run the same trials elsewhere (search_ppo_ik_fixed: ppo_ik's on the fixed-start task)
         name = ((ctx.cfg["algorithms"].get(rows[0]["trial"]) or {}).get("search") or {}).get("name", exp[len(PREFIX):])
         spec = (ctx.cfg.get("searches") or {}).get(name, {})
-        planned = int(spec.get("trials", len(rows)))
+        planned = len(resolve_jobs(ctx.cfg, exp, ctx.profile))
         done = sum(r["state"] == "complete" for r in rows)
-        keys = [k for k in rows[0] if k not in ("experiment", "trial", "index", "state", "moves", "hours", "success_last",
-                                                "success_best", "lifted_last", "return_last")]
+        keys = [k for k in rows[0] if k not in ("experiment", "trial", "env", "index", "state", "moves", "hours",
+                                                "success_last", "success_best", "lifted_last", "return_last")]
+        several = len({r["env"] for r in rows}) > 1 or len(ctx.cfg["experiments"][exp].get("envs", [])) > 1
+        label = (lambda r: f"{r['trial']} ({_env_label(ctx, r['env'])})") if several else (lambda r: r["trial"])  # noqa: E731
         header = ["rank", "trial", "success (last 3)", "best success", "cube lifted (last 3)", "return (last 3)", "moves",
                   "hours", *keys]
-        body = [[str(i + 1), r["trial"] + ("" if r["state"] == "complete" else " (running)"), common.fmt(r["success_last"]),
+        body = [[str(i + 1), label(r) + ("" if r["state"] == "complete" else " (running)"), common.fmt(r["success_last"]),
                  common.fmt(r["success_best"]), common.fmt(r["lifted_last"]), common.fmt(r["return_last"]), str(r["moves"]),
                  f"{r['hours']:.2f}", *(_fmt_value(r.get(k)) for k in keys)] for i, r in enumerate(rows)]
         best = rows[0]
         solved = [r for r in rows if r["success_last"] >= common.SOLVED]
         what = (spec.get("description") if exp == PREFIX + name else None) or ctx.cfg["experiments"][exp].get("description", "")
-        md += [f"**`{exp}`** ({what}): {done} of {planned} trials complete"
+        md += [f"**`{exp}`** ({what}, on {', '.join(f'`{e}`' for e in sorted({r['env'] for r in rows}))}): "
+               f"{done} of {planned} trials complete"
                f"{'' if len(rows) == done else f', {len(rows) - done} running'}; trials with a last-window success rate "
-               f"of at least {common.SOLVED}: {len(solved)}. Best: `{best['trial']}` (success {common.fmt(best['success_last'])}, "
+               f"of at least {common.SOLVED}: {len(solved)}. Best: `{label(best)}` (success {common.fmt(best['success_last'])}, "
                f"cube lifted {common.fmt(best['lifted_last'])}, return {common.fmt(best['return_last'])}).", "",
                "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         md += ["| " + " | ".join(c for c in r) + " |" for r in body] + [""]
         sub = cur[cur["experiment"] == exp]
         for r in rows:
-            c = sub[sub["algorithm"] == r["trial"]].sort_values("step")
+            c = sub[(sub["algorithm"] == r["trial"]) & (sub["env"] == r["env"])].sort_values("step")
             top = r is best
             look = dict(color="#d62728" if top else "#7f7f7f", lw=1.6 if top else 0.6, alpha=1.0 if top else 0.5,
-                        label=f"best: {r['trial']}" if top else None, zorder=3 if top else 1)
+                        label=f"best: {label(r)}" if top else None, zorder=3 if top else 1)
             if "eval_is_success" in c:
                 ax.plot(c["step"], c["eval_is_success"], **look)
             ax_ret.plot(c["step"], c["eval_return_mean"], **look)
@@ -118,5 +128,6 @@ def build(ctx: ReportContext) -> Artefact:
                  "(top) and return (bottom) of every trial, the best in red.\n")
     best_all = max(all_rows, key=lambda r: (r["success_last"], r["lifted_last"]))
     return Artefact(ID, TITLE, status, files=files, budget=f"{len(all_rows)} trials, seed 100",
-                    ours=f"best success (last 3): {common.fmt(best_all['success_last'])} ({best_all['trial']})",
+                    ours=f"best success (last 3): {common.fmt(best_all['success_last'])} ({best_all['trial']}, "
+                         f"{_env_label(ctx, best_all['env'])})",
                     markdown="\n".join(md))
