@@ -35,6 +35,13 @@ NOTES = """
   (`align_gain`). The last two are 0 unless a profile or a search trial sets them; in the joint env the per-action time cost is scaled by 8/400 so
   that an episode costs the same as in RL-IK (with the RL-IK value a crash would be cheaper than living, which
   would teach the joint agent suicide). The naive reward is the formula of Section 2.1.4.2 with c = 10.
+- **The cube's start.** The thesis does not say whether its object starts in the same place every episode
+  (Figure 2.1 shows one scene). Both readings are offered: by default the cube's position and heading are drawn
+  at every reset from a region (x 0.40-0.60 m, y -0.30 to -0.15 m, yaw ±45°), so the policy has to read the
+  cube's pose from the observation and place the gripper within about a centimetre of it; with
+  `start_region: 0` (the envs labelled "fixed start") it starts at the region's centre every time, and a fixed
+  sequence of eight poses solves the task. With a fixed start the deterministic evaluation episodes are all
+  alike, so a fixed-start success rate is 0 or 1 per evaluation.
 - **Verdicts** are computed from the records by `reproductions/ch4/common.py` with the harness's rules
   (`harness/verdicts.py`): a run's value at a horizon is the mean of its last 3 evaluations; the effect is the
   difference of the variants' means over seeds with a 95 % bootstrap interval (the variants resampled apart);
