@@ -224,6 +224,16 @@ def test_reproduce_ch4_smoke(tmp_path):
     # the termination causes and smoothness reached the curves
     curve = next((out / "ppo_ik").glob("*/curve.csv")).read_text().splitlines()[0]
     assert "eval_termination=" in curve and "eval_joint_log_dimensionless_jerk" in curve and "eval_is_success" in curve
+    # the rollout tool replays a record's best model: the same episode twice, each reward the sum of its terms
+    from reproductions.ch4 import rollout
+
+    record = next((out / "ppo_ik").glob("*/best_model.zip")).parent
+    first, again = rollout.rollout(record, seed=3), rollout.rollout(record, seed=3)
+    assert first == again and 1 <= len(first[0]) <= 8
+    assert [s["termination"] is not None for s in first[0]] == [False] * (len(first[0]) - 1) + [True]
+    for s in first[0]:
+        assert s["reward"] == pytest.approx(sum(s["terms"].values()), abs=1e-9) and len(s["target_xyz"]) == 3
+    assert "| action | target x, y, z |" in rollout.to_markdown(first)
 
 
 def test_search_rows_are_one_per_setting_and_env(tmp_path):
@@ -246,3 +256,15 @@ def test_search_rows_are_one_per_setting_and_env(tmp_path):
     assert [r["success_last"] for r in got] == [1.0, 0.0]
     assert got[0]["moves"] == 5 * 3072 and got[0]["learning_rate"] == cfg["algorithms"]["ppo_ik_t25"]["search"]["values"][
         "hyperparams.learning_rate"]
+
+
+def test_rollout_names_what_a_directory_lacks(tmp_path, capsys):
+    from reproductions.ch4 import rollout
+
+    assert rollout.main([str(tmp_path)]) == 2
+    assert f"{tmp_path} is not a record directory: it has no job.json" in capsys.readouterr().err
+    (tmp_path / "job.json").write_text('{"config": {"algo": "ppo"}}')
+    assert rollout.main([str(tmp_path)]) == 2
+    assert "has no best_model.zip" in capsys.readouterr().err
+    assert rollout.main([str(tmp_path), "--checkpoint"]) == 2
+    assert "has no checkpoint" in capsys.readouterr().err
