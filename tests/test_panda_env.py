@@ -276,7 +276,44 @@ def test_grip_bonus_and_alignment_progress():
         env.close()
 
 
+def _crash_next_to_the_cube(env, seed):
+    """Above the cube, then down into the table beside it: the terms of both moves."""
+    obs, _ = env.reset(seed=seed)
+    cube = obs[21:24].astype(float)
+    *_, first = env.step(P.ik_action([cube[0], cube[1], P.TABLE_TOP + 0.15]))
+    *_, second = env.step(P.ik_action([cube[0] + 0.07, cube[1], P.TABLE_TOP]))
+    assert first["termination"] is None and second["termination"] == "collision"
+    return [first["reward_terms"], second["reward_terms"]]
+
+
+@pytest.mark.parametrize("share", [1.0, 0.5])
+def test_violation_forfeit_takes_back_the_episodes_progress(share):
+    weights = {"align_gain": 0.7, "violation_forfeit": share}
+    env, plain = P.PandaPickPlaceWallIKEnv(reward="shaped", shaped=weights), \
+        P.PandaPickPlaceWallIKEnv(reward="shaped", shaped={"align_gain": 0.7})
+    try:
+        terms, base = _crash_next_to_the_cube(env, 4), _crash_next_to_the_cube(plain, 4)
+        progress = sum(t["approach"] + t["align"] + t["transport"] for t in terms)
+        assert progress > 0.5  # the crash came with progress towards the cube ...
+        assert "forfeit" not in terms[0] and terms[1]["forfeit"] == pytest.approx(-share * progress, abs=1e-12)
+        # ... which the forfeit takes back; everything else is the reward without it
+        assert progress + terms[1]["forfeit"] == pytest.approx((1.0 - share) * progress, abs=1e-12)
+        assert [{k: v for k, v in t.items() if k != "forfeit"} for t in terms] == base
+        # a successful episode has no violation: its rewards are the plain ones, bit for bit
+        _, rewards, infos, terminated, _ = _scripted_episode(env, 9)
+        _, plain_rewards, _, _, _ = _scripted_episode(plain, 9)
+        assert terminated and infos[-1]["is_success"]
+        np.testing.assert_array_equal(rewards, plain_rewards)
+        assert all("forfeit" not in i["reward_terms"] for i in infos)
+    finally:
+        env.close()
+        plain.close()
+
+
 def test_shaped_reward_weights_are_checked():
+    for bad in (-0.1, 1.5):
+        with pytest.raises(ValueError, match=r"ShapedReward.violation_forfeit must lie in \[0, 1\]"):
+            P.ShapedReward(violation_forfeit=bad)
     for bad in (float("nan"), "2", True, None):
         with pytest.raises(ValueError, match="ShapedReward.align_gain must be a finite number"):
             P.ShapedReward(align_gain=bad)

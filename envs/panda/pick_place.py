@@ -84,7 +84,8 @@ harsher early in the episode than late, one-off bonuses for gripping the cube
 (off by default) and for lifting it, a success bonus, and "ambivalent" progress
 terms: progress of the TCP towards the cube and (off by default) of its alignment
 with a grasp while the cube is not held, progress of the cube towards the tray
-while it is held. :mod:`envs.panda.reward` says how each of Section 4.4's factors
+while it is held, and (off by default) the episode's progress taken back when a move
+ends in a violation. :mod:`envs.panda.reward` says how each of Section 4.4's factors
 is read.
 """
 
@@ -388,6 +389,7 @@ class _PandaPickPlaceScene(gym.Env):
         self._sim_time = 0.0
         self._grasp_rewarded = False
         self._grip_rewarded = False
+        self._progress_paid = 0.0  # approach + align + transport paid so far this episode (violation_forfeit)
         self._collision_with = None
         self._terminal = False
         q, _, _ = self._joint_state()
@@ -484,6 +486,10 @@ class _PandaPickPlaceScene(gym.Env):
                 "grip": grip,
                 "align": 0.0 if carrying or success else w.align_gain * (self._misalignment - misalignment),
             }
+            progress = terms["approach"] + terms["transport"] + terms["align"]
+            self._progress_paid += progress
+            if w.violation_forfeit and violation:  # only added where it is used: the default reward is unchanged
+                terms["forfeit"] = -w.violation_forfeit * self._progress_paid
         self._d_tcp_cube, self._d_cube_tray, self._misalignment = d_tcp_cube, d_cube_tray, misalignment
         return float(sum(terms.values())), terms
 

@@ -19,6 +19,13 @@ formula and no weights; the terms below are our reading, one term per named fact
   distance, it enters as progress while the cube is not carried: ``align_gain`` times its
   decrease over the action, positive when the gripper turns towards a grasp, negative when it
   turns away. Default 0, as for ``grip_bonus``.
+- "suicidal" behaviour (Sections 2.1.4, 4.4): the progress terms pay for getting closer whatever
+  the move ends in, so a move that crashes into the table next to the cube keeps its approach
+  reward, and where that exceeds the collision penalty a crash pays (one search trial's policy
+  learnt exactly that). ``violation_forfeit`` takes back that share of the episode's progress
+  (approach, alignment, transport, this move's included) when a move ends in a violation; 1 is
+  potential-based shaping (Ng, Harada and Russell 1999) with a zero potential at a crash, so a
+  crashed episode's progress terms sum to 0 and no progress can pay for a crash. Default 0.
 """
 
 from __future__ import annotations
@@ -42,6 +49,9 @@ class ShapedReward:
         + approach_gain * (decrease of the TCP-cube distance [m]) while the cube is not held
         + align_gain * (decrease of the grasp misalignment [rad]) while the cube is not held
         + transport_gain * (decrease of the cube-tray distance [m]) while it is held or in flight
+        - violation_forfeit * (the three progress terms summed over the episode) on a violation
+
+    ``violation_forfeit`` lies in [0, 1]; every other weight is a finite number.
     """
 
     move_cost: float = 0.1
@@ -54,6 +64,7 @@ class ShapedReward:
     transport_gain: float = 4.0
     grip_bonus: float = 0.0
     align_gain: float = 0.0
+    violation_forfeit: float = 0.0
 
     def __post_init__(self):
         for name in self.__dataclass_fields__:
@@ -61,6 +72,9 @@ class ShapedReward:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"ShapedReward.{name} must be a finite number, got {value!r}")
             object.__setattr__(self, name, float(value))
+        if not 0.0 <= self.violation_forfeit <= 1.0:
+            raise ValueError(f"ShapedReward.violation_forfeit must lie in [0, 1] (the share of the episode's progress "
+                             f"taken back on a violation), got {self.violation_forfeit!r}")
 
 
 def grasp_misalignment(tcp_rotation, cube_yaw: float) -> float:

@@ -34,6 +34,15 @@ envs:
     label: RL-IK, shaped reward, fixed start
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
     kwargs: {reward: shaped, start_region: 0.0}
+  # The fixed start with every bit of the episode's progress (approach, alignment, transport) taken back
+  # when a move ends in a collision or a time-out (ShapedReward.violation_forfeit = 1: potential-based
+  # shaping with a zero potential at a crash). Why: on the fixed start the long run of search setting t25
+  # (collision_early 1.11 against an approach paid 4.9 per metre) learnt to crash into the table beside
+  # the cube in its first move, which paid +1.2 (approach +2.6, collision -1.1), Section 4.4's "suicide".
+  PandaPickPlaceWallIK-shaped-fixed-forfeit-v0:
+    label: RL-IK, shaped reward, fixed start, progress forfeited on a crash
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: shaped, start_region: 0.0, shaped: {violation_forfeit: 1.0}}
   # RL-IK with the naive reward of Section 2.1.4.2: r = col - d + I_goal - n (1 - I_goal), c = 10.
   PandaPickPlaceWallIK-naive-v0:
     label: RL-IK, naive reward
@@ -322,16 +331,28 @@ experiments:
       # planned at ~15 min a trial (7 moves/s); the first five trials (of a superseded space) took 2.5-11 min,
       # 18 moves/s on average (evaluation included): 30 trials ~3 CPU-hours
       medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6144, eval_freq: 768, checkpoint_freq: 1536, estimated_steps_per_s: {ppo_ik: 18}}
-  # The same 30 PPO-IK settings on the fixed-start reading of the task (envs above): a cube that starts
-  # anywhere in its region asks the policy to place the gripper within ~1 cm of a position it reads from
-  # the observation (the noise check: 0.05 action units, 1.5 cm, halves the scripted policy's success),
-  # which none of the 30 trials learnt in 6144 moves; with a fixed start the task is an open-loop
-  # sequence of eight poses. Same trials (same drawn values, same hashes of their settings), other env.
+  # The fixed-start reading of the task (envs above): a cube that starts anywhere in its region asks the
+  # policy to place the gripper within ~1 cm of a position it reads from the observation (the noise
+  # check: 0.05 action units, 1.5 cm, halves the scripted policy's success), which none of the 30 trials
+  # learnt in 6144 moves; with a fixed start the task is an open-loop sequence of eight poses. A probe
+  # first: the search's three best settings on the fixed start (t25 grips and lifts the cube in its
+  # first two moves at 2304 moves, and loses it again).
   search_ppo_ik_fixed:
     kind: rl
-    description: "The PPO-IK search's 30 settings on the fixed-start task (the cube starts at the centre of its region), 6144 moves each"
-    algorithms: [ppo_ik]
+    description: "Probe: the PPO-IK search's three best settings on the fixed-start task (the cube starts at the centre of its region), 6144 moves each"
+    algorithms: [ppo_ik_t25, ppo_ik_t12, ppo_ik_t13]
     envs: [PandaPickPlaceWallIK-shaped-fixed-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t25], seeds: [100], hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
+      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6144, eval_freq: 768, checkpoint_freq: 1536, estimated_steps_per_s: {ppo_ik_t25: 18, ppo_ik_t12: 18, ppo_ik_t13: 18}}
+  # The same 30 settings (same drawn values) on the fixed start with the progress forfeited on a crash
+  # (envs above), where no setting's weights can make a crash pay.
+  search_ppo_ik_forfeit:
+    kind: rl
+    description: "The PPO-IK search's 30 settings on the fixed-start task with the episode's progress forfeited on a crash, 6144 moves each"
+    algorithms: [ppo_ik]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-forfeit-v0]
     thesis_ids: ["Fig 4.3"]
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t00], seeds: [100], hyperparams: {ppo_ik: {n_steps: 8, batch_size: 8, n_epochs: 2}}}

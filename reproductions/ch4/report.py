@@ -34,7 +34,11 @@ NOTES = """
   (`grip_bonus`); "alignment" is the progress of the gripper's orientation towards a top-down grasp
   (`align_gain`). The last two are 0 unless a profile or a search trial sets them; in the joint env the per-action time cost is scaled by 8/400 so
   that an episode costs the same as in RL-IK (with the RL-IK value a crash would be cheaper than living, which
-  would teach the joint agent suicide). The naive reward is the formula of Section 2.1.4.2 with c = 10.
+  would teach the joint agent suicide). A third option, `violation_forfeit`, takes the episode's progress terms
+  back when a move ends in a collision or time-out (1: all of it, potential-based shaping with a zero potential
+  at a crash): without it a crash beside the cube keeps the approach it paid for, and where a setting's
+  collision penalty is smaller than that, crashing pays (the envs labelled "progress forfeited on a crash" set
+  it to 1). The naive reward is the formula of Section 2.1.4.2 with c = 10.
 - **The cube's start.** The thesis does not say whether its object starts in the same place every episode
   (Figure 2.1 shows one scene). Both readings are offered: by default the cube's position and heading are drawn
   at every reset from a region (x 0.40-0.60 m, y -0.30 to -0.15 m, yaw ±45°), so the policy has to read the
