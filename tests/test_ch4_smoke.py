@@ -248,12 +248,14 @@ def test_search_rows_are_one_per_setting_and_env(tmp_path):
     rows = []
     for env, success in ((fixed, 1.0), (rand, 0.0)):
         rows += _run("search_ppo_ik_long", 100, [(k * 3072, k * 0.05, {"eval_is_success": success if k > 2 else 0.0,
-                                                                       "eval_cube_lifted": success,
+                                                                       "eval_cube_lifted": success if k == 4 else 0.0,
+                                                                       "eval_termination=collision": 1.0 - success,
                                                                        "eval_return_mean": 10.0 * success})
                                                  for k in range(1, 6)], algorithm="ppo_ik_t25", env=env)
     got = search.trial_rows(ctx, _curves(rows), "search_ppo_ik_long")
     assert [(r["trial"], r["env"]) for r in got] == [("ppo_ik_t25", fixed), ("ppo_ik_t25", rand)]
     assert [r["success_last"] for r in got] == [1.0, 0.0]
+    assert [(r["lifted_best"], r["lifted_last"], r["crash_last"]) for r in got] == [(1.0, 1 / 3, 0.0), (0.0, 0.0, 1.0)]
     assert got[0]["moves"] == 5 * 3072 and got[0]["learning_rate"] == cfg["algorithms"]["ppo_ik_t25"]["search"]["values"][
         "hyperparams.learning_rate"]
 

@@ -22,6 +22,8 @@ from reproductions.ch4 import common
 ID = "Search"
 TITLE = "Searches for settings that learn: every trial, ranked (not in the thesis)"
 PREFIX = "search_"
+CRASH = "eval_termination=collision"
+OUTCOMES = ("success_last", "success_best", "lifted_last", "lifted_best", "crash_last", "return_last")
 
 
 def trial_rows(ctx: ReportContext, cur: pd.DataFrame, experiment: str) -> list[dict]:
@@ -38,6 +40,9 @@ def trial_rows(ctx: ReportContext, cur: pd.DataFrame, experiment: str) -> list[d
                "success_last": float(last["eval_is_success"].mean()) if "eval_is_success" in c else float("nan"),
                "success_best": float(c["eval_is_success"].max()) if "eval_is_success" in c else float("nan"),
                "lifted_last": float(last["eval_cube_lifted"].mean()) if "eval_cube_lifted" in c else float("nan"),
+               "lifted_best": float(c["eval_cube_lifted"].max()) if "eval_cube_lifted" in c else float("nan"),
+               # the share of the last evaluations' episodes that ended in a crash ("suicide", Sec. 2.1.4.2)
+               "crash_last": float(last[CRASH].fillna(0.0).mean()) if CRASH in c else 0.0,
                "return_last": float(last["eval_return_mean"].mean())}
         for key, value in (spec.get("values") or {}).items():
             row[key.split(".", 1)[1]] = value
@@ -81,15 +86,14 @@ def build(ctx: ReportContext) -> Artefact:
         spec = (ctx.cfg.get("searches") or {}).get(name, {})
         planned = len(resolve_jobs(ctx.cfg, exp, ctx.profile))
         done = sum(r["state"] == "complete" for r in rows)
-        keys = [k for k in rows[0] if k not in ("experiment", "trial", "env", "index", "state", "moves", "hours",
-                                                "success_last", "success_best", "lifted_last", "return_last")]
+        keys = [k for k in rows[0] if k not in ("experiment", "trial", "env", "index", "state", "moves", "hours", *OUTCOMES)]
         several = len({r["env"] for r in rows}) > 1 or len(ctx.cfg["experiments"][exp].get("envs", [])) > 1
         label = (lambda r: f"{r['trial']} ({_env_label(ctx, r['env'])})") if several else (lambda r: r["trial"])  # noqa: E731
-        header = ["rank", "trial", "success (last 3)", "best success", "cube lifted (last 3)", "return (last 3)", "moves",
-                  "hours", *keys]
-        body = [[str(i + 1), label(r) + ("" if r["state"] == "complete" else " (running)"), common.fmt(r["success_last"]),
-                 common.fmt(r["success_best"]), common.fmt(r["lifted_last"]), common.fmt(r["return_last"]), str(r["moves"]),
-                 f"{r['hours']:.2f}", *(_fmt_value(r.get(k)) for k in keys)] for i, r in enumerate(rows)]
+        header = ["rank", "trial", "success (last 3)", "best success", "cube lifted (last 3)", "cube ever lifted",
+                  "crashes (last 3)", "return (last 3)", "moves", "hours", *keys]
+        body = [[str(i + 1), label(r) + ("" if r["state"] == "complete" else " (running)"),
+                 *(common.fmt(r[k]) for k in OUTCOMES), str(r["moves"]), f"{r['hours']:.2f}",
+                 *(_fmt_value(r.get(k)) for k in keys)] for i, r in enumerate(rows)]
         best = rows[0]
         solved = [r for r in rows if r["success_last"] >= common.SOLVED]
         what = (spec.get("description") if exp == PREFIX + name else None) or ctx.cfg["experiments"][exp].get("description", "")
@@ -97,7 +101,9 @@ def build(ctx: ReportContext) -> Artefact:
                f"{done} of {planned} trials complete"
                f"{'' if len(rows) == done else f', {len(rows) - done} running'}; trials with a last-window success rate "
                f"of at least {common.SOLVED}: {len(solved)}. Best: `{label(best)}` (success {common.fmt(best['success_last'])}, "
-               f"cube lifted {common.fmt(best['lifted_last'])}, return {common.fmt(best['return_last'])}).", "",
+               f"cube lifted {common.fmt(best['lifted_last'])}, return {common.fmt(best['return_last'])}). "
+               f"Trials whose policy lifted the cube in any evaluation: {sum(r['lifted_best'] > 0 for r in rows)}; "
+               f"trials whose last evaluations end in a crash more often than not: {sum(r['crash_last'] > 0.5 for r in rows)}.", "",
                "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         md += ["| " + " | ".join(c for c in r) + " |" for r in body] + [""]
         sub = cur[cur["experiment"] == exp]
@@ -121,7 +127,9 @@ def build(ctx: ReportContext) -> Artefact:
     files.append(table)
     status = "generated" if all(r["state"] == "complete" for r in all_rows) else "partial"
     md.insert(0, "Random search (`searches:` in `config.yaml`, `harness/search.py`) on seed 100, which no reported run "
-                 "uses; a trial's outcome is the mean of its last 3 evaluations. Columns after `hours` are the trial's "
+                 "uses; a trial's outcome is the mean of its last 3 evaluations (\"cube ever lifted\": the largest share of "
+                 "an evaluation's episodes with the cube held off the table; \"crashes\": the share of the last "
+                 "evaluations' episodes that ended in a collision). Columns after `hours` are the trial's "
                  "drawn values (hyperparameters and the shaped reward's weights). A trial's return is paid by its own "
                  "reward weights, so returns compare a trial's curve with itself, not trials with each other: where no "
                  "trial succeeds or lifts the cube, the ranking by return is a weak one. The figure: success rate "
