@@ -297,14 +297,19 @@ class RLRun:
                 shutil.rmtree(old, ignore_errors=True)
 
     def latest_checkpoint(self) -> tuple[Path, dict[str, Any]] | None:
-        latest = self.rec.checkpoint_dir / "latest.json"
-        if not latest.exists():
-            return None
-        info = read_json(latest)
-        d = self.rec.checkpoint_dir / info["dir"]
-        if not (d / "meta.json").exists() or not (d / "model.zip").exists():
-            return None
-        return d, read_json(d / "meta.json")
+        return latest_checkpoint(self.rec)
+
+
+def latest_checkpoint(rec: Record) -> tuple[Path, dict[str, Any]] | None:
+    """The newest complete checkpoint of a record (its folder and meta.json), or None."""
+    latest = rec.checkpoint_dir / "latest.json"
+    if not latest.exists():
+        return None
+    info = read_json(latest)
+    d = rec.checkpoint_dir / info["dir"]
+    if not (d / "meta.json").exists() or not (d / "model.zip").exists():
+        return None
+    return d, read_json(d / "meta.json")
 
 
 def normalized_env(venv, options: dict[str, Any], stats: Path | None, training: bool = True):

@@ -23,44 +23,44 @@ from harness.errors import HarnessError
 
 
 def _load(record: Path, checkpoint: bool):
+    """The record's config, its model and the saved VecNormalize statistics path (None without)."""
     from harness.algorithms import algorithm_class
-    from harness.rl import BEST_NORMALIZE_FILE, NORMALIZE_FILE
+    from harness.records import Record
+    from harness.rl import BEST_NORMALIZE_FILE, NORMALIZE_FILE, latest_checkpoint
 
-    job_file = record / "job.json"
-    if not job_file.is_file():
+    rec = Record(record)
+    if not rec.job_path.is_file():
         raise HarnessError(f"{record} is not a record directory: it has no job.json")
-    cfg = json.loads(job_file.read_text())["config"]
+    cfg = json.loads(rec.job_path.read_text())["config"]
     if checkpoint:
-        latest = record / "checkpoint" / "latest.json"
-        if not latest.is_file():
+        found = latest_checkpoint(rec)
+        if found is None:
             raise HarnessError(f"{record} has no checkpoint (a finished run keeps only its best model; drop --checkpoint)")
-        where = record / "checkpoint" / json.loads(latest.read_text())["dir"]
-        model_file, stats_file = where / "model.zip", where / NORMALIZE_FILE
+        model_file, stats = found[0] / "model.zip", found[0] / NORMALIZE_FILE
     else:
-        model_file, stats_file = record / "best_model.zip", record / BEST_NORMALIZE_FILE
+        model_file, stats = rec.best_model_path, rec.path / BEST_NORMALIZE_FILE
         if not model_file.is_file():
             raise HarnessError(f"{record} has no best_model.zip (models are not committed: run the job on this machine, "
                                f"or pass --checkpoint for a run that is still going)")
     model = algorithm_class(cfg["algo"]).load(str(model_file), device="cpu")
-    stats = None
-    if cfg.get("normalize") and stats_file.is_file():
-        import pickle
-
-        with open(stats_file, "rb") as f:
-            stats = pickle.load(f)
-    return cfg, model, stats
+    return cfg, model, stats if cfg.get("normalize") and stats.is_file() else None
 
 
 def rollout(record: str | Path, seed: int = 0, episodes: int = 1, checkpoint: bool = False) -> list[list[dict]]:
     """The deterministic episodes of a record's policy: per episode, one dict per action."""
     import numpy as np
 
-    from harness.rl import make_env
+    from harness.rl import make_env, normalized_env
 
     if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
         raise HarnessError(f"episodes must be a whole number >= 1, got {episodes!r}")
-    cfg, model, stats = _load(Path(record), checkpoint)
+    cfg, model, stats_file = _load(Path(record), checkpoint)
     env = make_env(cfg["env_id"], cfg["env_kwargs"], cfg.get("max_episode_steps"), cfg.get("env_entry_point"))
+    stats = None
+    if stats_file is not None:  # the training statistics, fixed, as the harness's evaluation uses them
+        from stable_baselines3.common.vec_env import DummyVecEnv
+
+        stats = normalized_env(DummyVecEnv([lambda: env]), cfg["normalize"], stats_file, training=False)
     out = []
     try:
         for k in range(episodes):

@@ -81,7 +81,7 @@ def build(ctx: ReportContext) -> Artefact:
         rows = trial_rows(ctx, cur, exp)
         all_rows += rows
         # the search whose trials the experiment runs: search_<name> runs <name>'s, and another experiment
-        # may run the same trials elsewhere (search_ppo_ik_fixed: ppo_ik's on the fixed-start task)
+        # may run the same trials elsewhere (search_ppo_ik_forfeit: ppo_ik's on the fixed start with the forfeit)
         name = ((ctx.cfg["algorithms"].get(rows[0]["trial"]) or {}).get("search") or {}).get("name", exp[len(PREFIX):])
         spec = (ctx.cfg.get("searches") or {}).get(name, {})
         planned = len(resolve_jobs(ctx.cfg, exp, ctx.profile))
