@@ -402,3 +402,65 @@ def test_shaped_reward_from_a_mapping():
         env.close()
     with pytest.raises(ValueError, match="unknown ShapedReward field"):
         P.PandaPickPlaceWallEnv(reward="shaped", shaped={"move_costs": 0.002})
+
+
+def _path_over_the_crest(a, b, wall_y, crest_z):
+    """Shortest a -> b path through a point of the crest line (x free), by dense search: independent of the unfolding."""
+    xs = np.linspace(-1.0, 2.0, 300001)
+    legs = np.hypot(np.hypot(xs - a[0], wall_y - a[1]), crest_z - a[2]) + np.hypot(np.hypot(b[0] - xs, b[1] - wall_y), b[2] - crest_z)
+    return float(legs.min())
+
+
+def test_transport_distance_over_the_wall():
+    from envs.panda.reward import WALL_CLEARANCE
+
+    b = P.TRAY_CENTER + [0.0, 0.0, 0.025]
+    wall_y, crest_z = float(P.WALL_CENTER[1]), float(P.WALL_CENTER[2] + P.WALL_SIZE[2] / 2) + WALL_CLEARANCE
+    rng = np.random.default_rng(0)
+    below = 0
+    for _ in range(200):
+        a = rng.uniform([0.3, -0.35, P.TABLE_TOP], [0.7, 0.35, P.TABLE_TOP + 0.45])
+        straight = float(np.linalg.norm(a - b))
+        assert P.transport_distance(a) == pytest.approx(straight, abs=1e-12)  # the default reading: the straight line
+        over = P.transport_distance(a, "over_wall")
+        z_at_wall = a[2] + (b[2] - a[2]) * (wall_y - a[1]) / (b[1] - a[1])
+        if a[1] < wall_y and z_at_wall < crest_z:  # the straight line would pass under the crest
+            below += 1
+            assert over == pytest.approx(_path_over_the_crest(a, b, wall_y, crest_z), abs=1e-6)
+            assert over > straight
+        else:
+            assert over == P.transport_distance(a)
+    assert 50 < below < 200  # both cases were drawn
+    # continuous where the straight line grazes the crest: approach that point from below and above
+    a0 = np.array([0.45, -0.2, 0.0])
+    a0[2] = b[2] + (crest_z - b[2]) * (b[1] - a0[1]) / (b[1] - wall_y)  # the straight line a0 -> b touches the crest
+    for eps in (1e-4, -1e-4):
+        a = a0 + [0.0, 0.0, eps]
+        assert P.transport_distance(a, "over_wall") == pytest.approx(float(np.linalg.norm(a - b)), abs=1e-3)
+    with pytest.raises(ValueError, match="transport path must be one of 'straight', 'over_wall', got 'around'"):
+        P.transport_distance(a0, "around")
+    with pytest.raises(ValueError, match="ShapedReward.transport_path must be one of 'straight', 'over_wall', got 'up'"):
+        P.ShapedReward(transport_path="up")
+
+
+def test_over_wall_transport_pays_for_lifting_the_cube_first():
+    """The scripted solution lifts the cube straight up before it crosses the wall: the straight-line reading charges
+    that move (the distance to the tray grows), the over-the-wall reading pays for every move of the carry."""
+    transport = {}
+    for path in ("straight", "over_wall"):
+        env = P.PandaPickPlaceWallIKEnv(reward="shaped", start_region=0.0, shaped={"transport_path": path})
+        try:
+            _, rewards, infos, terminated, _ = _scripted_episode(env, 0)
+        finally:
+            env.close()
+        assert terminated and infos[-1]["is_success"]
+        transport[path] = [i["reward_terms"]["transport"] for i in infos]
+        carried = [t for t in transport[path] if t != 0.0]
+        assert len(carried) >= 3
+    assert min(transport["straight"]) < -0.1  # the lift: the straight line to the tray runs through the wall
+    assert min(t for t in transport["over_wall"]) >= 0.0 and max(transport["over_wall"]) > 0.5
+    # both readings pay the same in total for the same carry from the same start (the potentials' difference at the
+    # start and end: 0 at the end, inside the tray; at the start the over-the-wall distance is the longer one)
+    d0 = P.transport_distance(np.array([0.5, -0.225, P.TABLE_TOP + 0.025]), "over_wall")
+    s0 = P.transport_distance(np.array([0.5, -0.225, P.TABLE_TOP + 0.025]))
+    assert sum(transport["over_wall"]) - sum(transport["straight"]) == pytest.approx(4.0 * (d0 - s0), abs=0.02)

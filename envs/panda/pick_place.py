@@ -84,7 +84,8 @@ harsher early in the episode than late, one-off bonuses for gripping the cube
 (off by default) and for lifting it, a success bonus, and "ambivalent" progress
 terms: progress of the TCP towards the cube and (off by default) of its alignment
 with a grasp while the cube is not held, progress of the cube towards the tray
-while it is held, and (off by default) the episode's progress taken back when a move
+while it is held (in a straight line, or optionally along the shortest path over the
+wall), and (off by default) the episode's progress taken back when a move
 ends in a violation. :mod:`envs.panda.reward` says how each of Section 4.4's factors
 is read.
 """
@@ -143,7 +144,7 @@ from .scene import (
     ik_action,
     tcp_pose_from_action,
 )
-from .reward import ShapedReward, grasp_misalignment
+from .reward import ShapedReward, grasp_misalignment, transport_distance
 from .scripted import scripted_ik_policy
 from .smoothness import JointSmoothness
 
@@ -151,6 +152,7 @@ __all__ = [
     "PandaPickPlaceWallEnv",
     "PandaPickPlaceWallIKEnv",
     "ShapedReward",
+    "transport_distance",
     "grasp_misalignment",
     "JointSmoothness",
     "SMOOTHNESS_RATE_HZ",
@@ -332,6 +334,10 @@ class _PandaPickPlaceScene(gym.Env):
         left, right = self._fingers_touch_cube()
         return left and right and self._cube_pose()[0][2] > TABLE_TOP + CUBE_HALF + 0.01
 
+    def _transport_distance(self, cube_pos) -> float:
+        """The cube's distance to the tray along the shaped reward's ``transport_path``."""
+        return transport_distance(cube_pos, self.shaped.transport_path)
+
     def _cube_in_tray(self) -> bool:
         pos, _ = self._cube_pose()
         vel, _ = pybullet.getBaseVelocity(self._cube, physicsClientId=self._cid)
@@ -400,7 +406,7 @@ class _PandaPickPlaceScene(gym.Env):
         cube_pos, cube_rpy = self._cube_pose()
         tcp = self._tcp_pose(q)
         self._d_tcp_cube = float(np.linalg.norm(tcp[:3, 3] - cube_pos))
-        self._d_cube_tray = float(np.linalg.norm(cube_pos - TRAY_CENTER - [0, 0, CUBE_HALF]))
+        self._d_cube_tray = self._transport_distance(cube_pos)
         self._misalignment = grasp_misalignment(tcp, float(cube_rpy[2]))
         return self._observation(), self._info(None)
 
@@ -449,7 +455,7 @@ class _PandaPickPlaceScene(gym.Env):
         tcp = tcp_t[:3, 3]
         cube_pos, cube_rpy = self._cube_pose()
         d_tcp_cube = float(np.linalg.norm(tcp - cube_pos))
-        d_cube_tray = float(np.linalg.norm(cube_pos - TRAY_CENTER - [0, 0, CUBE_HALF]))
+        d_cube_tray = self._transport_distance(cube_pos)
         held = self._cube_held()
         self._cube_lifted = self._cube_lifted or bool(held)
         misalignment = self._misalignment

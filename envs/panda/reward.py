@@ -26,6 +26,14 @@ formula and no weights; the terms below are our reading, one term per named fact
   (approach, alignment, transport, this move's included) when a move ends in a violation; 1 is
   potential-based shaping (Ng, Harada and Russell 1999) with a zero potential at a crash, so a
   crashed episode's progress terms sum to 0 and no progress can pay for a crash. Default 0.
+- "moving it towards the target location" is read two ways, both offered (``transport_path``):
+  ``"straight"`` (the default, the reading of every earlier record) pays for the decrease of the
+  straight-line distance from the cube to the tray; but the straight line from the cube's start
+  to the tray runs through the wall, so lifting the cube over the wall first makes that distance
+  *grow* and carrying it low towards the wall pays until the crash. ``"over_wall"`` measures the
+  length of the shortest path that clears the wall's crest instead (:func:`transport_distance`):
+  the cube gains by going up before it goes across, and the two readings agree wherever the
+  straight line clears the wall (above it, or on the tray's side).
 """
 
 from __future__ import annotations
@@ -34,6 +42,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from .scene import CUBE_HALF, TRAY_CENTER, WALL_CENTER, WALL_SIZE
+
+#: the cube's centre must pass this high over the wall's crest: half the cube plus 2 cm of margin
+WALL_CLEARANCE = CUBE_HALF + 0.02
+TRANSPORT_PATHS = ("straight", "over_wall")
 
 
 @dataclass(frozen=True)
@@ -48,10 +62,12 @@ class ShapedReward:
         + success_bonus on success
         + approach_gain * (decrease of the TCP-cube distance [m]) while the cube is not held
         + align_gain * (decrease of the grasp misalignment [rad]) while the cube is not held
-        + transport_gain * (decrease of the cube-tray distance [m]) while it is held or in flight
+        + transport_gain * (decrease of the cube-tray distance [m]) while it is held or in flight,
+          the distance measured along ``transport_path`` (:func:`transport_distance`)
         - violation_forfeit * (the three progress terms summed over the episode) on a violation
 
-    ``violation_forfeit`` lies in [0, 1]; every other weight is a finite number.
+    ``violation_forfeit`` lies in [0, 1]; ``transport_path`` is ``"straight"`` or ``"over_wall"``;
+    every other field is a finite number.
     """
 
     move_cost: float = 0.1
@@ -65,9 +81,15 @@ class ShapedReward:
     grip_bonus: float = 0.0
     align_gain: float = 0.0
     violation_forfeit: float = 0.0
+    transport_path: str = "straight"
 
     def __post_init__(self):
+        if self.transport_path not in TRANSPORT_PATHS:
+            raise ValueError(f"ShapedReward.transport_path must be one of {', '.join(map(repr, TRANSPORT_PATHS))}, "
+                             f"got {self.transport_path!r}")
         for name in self.__dataclass_fields__:
+            if name == "transport_path":
+                continue
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"ShapedReward.{name} must be a finite number, got {value!r}")
@@ -90,3 +112,34 @@ def grasp_misalignment(tcp_rotation, cube_yaw: float) -> float:
     heading = math.atan2(float(r[1, 0]), float(r[0, 0]))
     offset = (heading - cube_yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4
     return tilt + abs(offset)
+
+
+def transport_distance(cube_pos, path: str = "straight") -> float:
+    """Distance [m] from the cube's centre to its place in the tray (the tray's centre, a half cube up).
+
+    ``"straight"``: the straight-line distance. ``"over_wall"``: the length of the shortest path
+    that passes over the wall's crest, a line along x at the wall's centre plane raised by
+    :data:`WALL_CLEARANCE`, wherever the cube is on the start side of the wall and the straight
+    line would pass below that crest; elsewhere the straight-line distance. The path over a line
+    unfolds into a plane (the two legs' distances to the line add up), so its length is
+    ``sqrt(dx**2 + (r_cube + r_tray)**2)``, with dx the x offset and r each point's distance to the
+    crest line in the y-z plane. The two readings meet where the straight line touches the crest,
+    so the distance is continuous.
+    """
+    a = np.asarray(cube_pos, dtype=float)
+    straight = float(np.linalg.norm(a - TRAY_CENTER - [0, 0, CUBE_HALF]))  # as the env always computed it
+    if path == "straight":
+        return straight
+    if path != "over_wall":
+        raise ValueError(f"transport path must be one of {', '.join(map(repr, TRANSPORT_PATHS))}, got {path!r}")
+    b = TRAY_CENTER + np.array([0.0, 0.0, CUBE_HALF])
+    wall_y = float(WALL_CENTER[1])
+    crest_z = float(WALL_CENTER[2] + WALL_SIZE[2] / 2) + WALL_CLEARANCE
+    if a[1] >= wall_y:  # on the tray's side (or over the wall's centre plane): nothing left to clear
+        return straight
+    z_at_wall = a[2] + (b[2] - a[2]) * (wall_y - a[1]) / (b[1] - a[1])
+    if z_at_wall >= crest_z:
+        return straight
+    r_a = math.hypot(wall_y - a[1], crest_z - a[2])
+    r_b = math.hypot(b[1] - wall_y, crest_z - b[2])
+    return math.hypot(b[0] - a[0], r_a + r_b)

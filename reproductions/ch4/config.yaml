@@ -43,6 +43,16 @@ envs:
     label: RL-IK, shaped reward, fixed start, progress forfeited on a crash
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
     kwargs: {reward: shaped, start_region: 0.0, shaped: {violation_forfeit: 1.0}}
+  # The fixed start with the transport term read along the shortest path over the wall's crest
+  # (ShapedReward.transport_path = over_wall) instead of the straight line to the tray, which runs through
+  # the wall: with the straight line, lifting the cube over the wall makes its distance to the tray grow
+  # (the scripted solution's lift costs 0.29 at the default weight), and carrying it low towards the wall
+  # pays until it hits the wall. Why: the long run of t25 on the fixed start learnt to grip and lift the
+  # cube but never carried it over.
+  PandaPickPlaceWallIK-shaped-fixed-overwall-v0:
+    label: RL-IK, shaped reward, fixed start, transport measured over the wall
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: shaped, start_region: 0.0, shaped: {transport_path: over_wall}}
   # RL-IK with the naive reward of Section 2.1.4.2: r = col - d + I_goal - n (1 - I_goal), c = 10.
   PandaPickPlaceWallIK-naive-v0:
     label: RL-IK, naive reward
@@ -369,6 +379,26 @@ experiments:
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t25], envs: [PandaPickPlaceWallIK-shaped-fixed-v0], seeds: [100], hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
       medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 49152, eval_freq: 3072, checkpoint_freq: 6144, estimated_steps_per_s: {ppo_ik_t25: 18, ppo_ik_t12: 18, ppo_ik_t13: 18}}
+  # The over-the-wall reading of the transport term (envs above), on the fixed start: the probe's three
+  # settings at the screening budget, and t25 (the one that grips and lifts) with stage 2's budget.
+  search_ppo_ik_overwall:
+    kind: rl
+    description: "The PPO-IK search's three best settings (t25, t12, t13) on the fixed start with the transport term measured over the wall, 6144 moves each"
+    algorithms: [ppo_ik_t25, ppo_ik_t12, ppo_ik_t13]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t25], seeds: [100], hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
+      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6144, eval_freq: 768, checkpoint_freq: 1536, estimated_steps_per_s: {ppo_ik_t25: 18, ppo_ik_t12: 18, ppo_ik_t13: 18}}
+  search_ppo_ik_overwall_long:
+    kind: rl
+    description: "Stage 2 on the over-the-wall reading: t25 on the fixed start with the transport term measured over the wall, 49152 moves"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, seeds: [100], hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
+      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 49152, eval_freq: 3072, checkpoint_freq: 6144, estimated_steps_per_s: {ppo_ik_t25: 18}}
   # The same search effort for the other variants: 30 trials each, about the wall time of a PPO-IK trial
   # (~15 min at the rates measured for the quick profile).
   search_td3_ik:
