@@ -53,6 +53,12 @@ envs:
     label: RL-IK, shaped reward, fixed start, transport measured over the wall
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
     kwargs: {reward: shaped, start_region: 0.0, shaped: {transport_path: over_wall}}
+  # Both fixes together: the fixed start, the transport over the wall and the progress forfeited on a crash
+  # (the long runs of t25 on the fixed start learnt to crash beside the cube whatever the transport term).
+  PandaPickPlaceWallIK-shaped-fixed-overwall-forfeit-v0:
+    label: RL-IK, shaped reward, fixed start, transport measured over the wall, progress forfeited on a crash
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: shaped, start_region: 0.0, shaped: {transport_path: over_wall, violation_forfeit: 1.0}}
   # RL-IK with the naive reward of Section 2.1.4.2: r = col - d + I_goal - n (1 - I_goal), c = 10.
   PandaPickPlaceWallIK-naive-v0:
     label: RL-IK, naive reward
@@ -379,22 +385,23 @@ experiments:
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t25], envs: [PandaPickPlaceWallIK-shaped-fixed-v0], seeds: [100], hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
       medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 49152, eval_freq: 3072, checkpoint_freq: 6144, estimated_steps_per_s: {ppo_ik_t25: 18, ppo_ik_t12: 18, ppo_ik_t13: 18}}
-  # The over-the-wall reading of the transport term (envs above), on the fixed start: the probe's three
-  # settings at the screening budget, and t25 (the one that grips and lifts) with stage 2's budget.
+  # The over-the-wall reading of the transport term (envs above), on the fixed start, without and with the
+  # forfeit: the probe's three settings at the screening budget, and t25 (the one that grips and lifts)
+  # with stage 2's budget.
   search_ppo_ik_overwall:
     kind: rl
-    description: "The PPO-IK search's three best settings (t25, t12, t13) on the fixed start with the transport term measured over the wall, 6144 moves each"
+    description: "The PPO-IK search's three best settings (t25, t12, t13) on the fixed start with the transport term measured over the wall, without and with the forfeit, 6144 moves each"
     algorithms: [ppo_ik_t25, ppo_ik_t12, ppo_ik_t13]
-    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-forfeit-v0, PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
     thesis_ids: ["Fig 4.3"]
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [ppo_ik_t25], seeds: [100], hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
       medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6144, eval_freq: 768, checkpoint_freq: 1536, estimated_steps_per_s: {ppo_ik_t25: 18, ppo_ik_t12: 18, ppo_ik_t13: 18}}
   search_ppo_ik_overwall_long:
     kind: rl
-    description: "Stage 2 on the over-the-wall reading: t25 on the fixed start with the transport term measured over the wall, 49152 moves"
+    description: "Stage 2 on the over-the-wall reading: t25 on the fixed start with the transport term measured over the wall, with and without the forfeit, 49152 moves"
     algorithms: [ppo_ik_t25]
-    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-forfeit-v0, PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
     thesis_ids: ["Fig 4.3"]
     profiles:
       smoke: {<<: *smoke_ik, seeds: [100], hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}}

@@ -38,7 +38,12 @@ NOTES = """
   back when a move ends in a collision or time-out (1: all of it, potential-based shaping with a zero potential
   at a crash): without it a crash beside the cube keeps the approach it paid for, and where a setting's
   collision penalty is smaller than that, crashing pays (the envs labelled "progress forfeited on a crash" set
-  it to 1). The naive reward is the formula of Section 2.1.4.2 with c = 10.
+  it to 1). "Moving it towards the target location" is read two ways: by default the transport term pays for
+  the decrease of the cube's straight-line distance to the tray, but that line runs through the wall, so
+  lifting the cube over the wall first costs reward and carrying it low towards the wall pays until it hits
+  the wall; `transport_path: over_wall` (the envs labelled "transport measured over the wall") measures the
+  shortest way over the wall's crest instead, and pays for every move of the scripted solution's carry. The
+  naive reward is the formula of Section 2.1.4.2 with c = 10.
 - **The cube's start.** The thesis does not say whether its object starts in the same place every episode
   (Figure 2.1 shows one scene). Both readings are offered: by default the cube's position and heading are drawn
   at every reset from a region (x 0.40-0.60 m, y -0.30 to -0.15 m, yaw ±45°), so the policy has to read the
