@@ -17,6 +17,11 @@ other, and its hash is that of its values)::
           env_kwargs.shaped.approach_gain: {uniform: [0.5, 4.0]}
           normalize.norm_obs: {choice: [true, false]}  # VecNormalize (see harness.config.NORMALIZE_OPTIONS)
 
+``env_kwargs_of: <algorithm>`` (optional) starts every trial from that algorithm's ``env_kwargs``, e.g.
+a trial of an earlier search (``ppo_ik_t25``): the trials then search their hyperparameters under
+the reward weights that trial drew, so that their returns compare with each other and with it.
+Searches expand in the order they are written, so the named trial's search comes first.
+
 An experiment's ``algorithms`` may name the search (``[ppo_ik]``): it stands for all its trials.
 ``env_kwargs`` of an algorithm entry are merged into the kwargs of every env it runs on (see
 :func:`harness.config.resolve_jobs`), which is how a trial changes, e.g., reward weights.
@@ -37,7 +42,7 @@ import numpy as np
 
 from harness.errors import ConfigError
 
-SEARCH_KEYS = {"base", "trials", "sampler_seed", "space", "description"}
+SEARCH_KEYS = {"base", "trials", "sampler_seed", "space", "description", "env_kwargs_of"}
 DISTRIBUTIONS = ("choice", "uniform", "log_uniform", "int_uniform")
 PREFIXES = ("hyperparams.", "env_kwargs.", "normalize.")
 
@@ -148,7 +153,21 @@ def expand_searches(cfg: dict[str, Any], source: str = "config") -> dict[str, An
         if base not in algos or "algo" not in (algos.get(base) or {}):
             raise ConfigError(f"{where}: base must be an RL algorithm of this chapter (one of: "
                               f"{', '.join(a for a, s in algos.items() if 'algo' in (s or {}))}), got {base!r}")
-        trials = draw_trials(name, spec, algos[base])
+        start = algos[base]
+        of = spec.get("env_kwargs_of")
+        if of is not None:
+            if of not in algos or not isinstance((algos.get(of) or {}).get("env_kwargs"), dict):
+                have = [a for a, s in algos.items() if isinstance((s or {}).get("env_kwargs"), dict)]
+                raise ConfigError(f"{where}: env_kwargs_of must name an algorithm with env_kwargs that is defined before "
+                                  f"this search (an earlier search's trial, say), got {of!r}; defined: "
+                                  f"{', '.join(have) or 'none'}")
+            start = copy.deepcopy(start)
+            start["env_kwargs"] = copy.deepcopy(algos[of]["env_kwargs"])
+        trials = draw_trials(name, spec, start)
+        if of is not None:
+            for entry in trials.values():
+                entry["source"] += f"; env_kwargs from {of!r}"
+                entry["search"]["env_kwargs_of"] = of
         clash = sorted(set(trials) & set(algos))
         if clash:
             raise ConfigError(f"{where}: trial names {clash} are algorithms of this chapter already")

@@ -106,3 +106,35 @@ def test_a_drawn_value_holds_on_an_env_whose_base_override_sets_the_same_key(tmp
     assert [j.config["hyperparams"]["n_steps"] for j in jobs] == drawn  # the draw, not the override's 16
     assert all(j.config["hyperparams"]["gamma"] == 0.9 for j in jobs)  # the override's other values stay
     assert len(set(drawn)) > 1
+
+
+SECOND = BASE.replace("""experiments:""", """  t:
+    base: ppo
+    trials: 3
+    sampler_seed: 1
+    env_kwargs_of: s_t02
+    space:
+      hyperparams.learning_rate: {log_uniform: [1.0e-5, 1.0e-3]}
+experiments:
+  f:
+    kind: rl
+    algorithms: [t]
+    envs: [Pendulum-v1]
+    profiles:
+      smoke: {seeds: [100], total_timesteps: 256, eval_freq: 128, n_eval_episodes: 1, checkpoint_freq: 128}""")
+
+
+def test_a_search_can_start_from_an_earlier_trials_env_kwargs(tmp_path):
+    cfg = _load(tmp_path, text=SECOND)
+    weights = cfg["algorithms"]["s_t02"]["env_kwargs"]
+    jobs = config.resolve_jobs(cfg, "f", "smoke")
+    assert [j.algorithm for j in jobs] == ["t_t00", "t_t01", "t_t02"]
+    for j in jobs:  # every trial runs under s_t02's reward weights, merged into the env's kwargs as s_t02's are
+        assert j.config["env_kwargs"]["shaped"] == {"a": weights["shaped"]["a"], "b": 2.0}
+        assert cfg["algorithms"][j.algorithm]["search"]["env_kwargs_of"] == "s_t02"
+        assert "env_kwargs from 's_t02'" in cfg["algorithms"][j.algorithm]["source"]
+    assert len({j.config["hyperparams"]["learning_rate"] for j in jobs}) == 3
+    assert "env_kwargs" not in cfg["algorithms"]["ppo"]  # the base is not changed
+    for bad in ("s_t99", "ppo"):
+        with pytest.raises(ConfigError, match=f"env_kwargs_of must name an algorithm with env_kwargs .* got '{bad}'"):
+            _load(tmp_path, text=SECOND.replace("env_kwargs_of: s_t02", f"env_kwargs_of: {bad}"))
