@@ -21,11 +21,12 @@ envs:
     label: joint control, shaped reward
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
     kwargs: {reward: shaped, shaped: {move_cost: 0.002}}
-  # Joint control on the fixed start (below): the joint-control side of the claim profile (medium)
-  PandaPickPlaceWall-shaped-fixed-v0:
-    label: joint control, shaped reward, fixed start
+  # Joint control on the fixed start with the transport term measured over the wall (the IK env of that reading
+  # is below): the joint-control side of the claim profile (medium) and of its searches
+  PandaPickPlaceWall-shaped-fixed-overwall-v0:
+    label: joint control, shaped reward, fixed start, transport measured over the wall
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
-    kwargs: {reward: shaped, start_region: 0.0, shaped: {move_cost: 0.002}}
+    kwargs: {reward: shaped, start_region: 0.0, shaped: {move_cost: 0.002, transport_path: over_wall}}
   # RL-IK (Algorithm 4.1): one action = one TCP target pose reached by the LM iterates, <= 8 moves.
   PandaPickPlaceWallIK-shaped-v0:
     label: RL-IK, shaped reward
@@ -120,6 +121,7 @@ algorithms:
     env_hyperparams:
       PandaPickPlaceWallIK-shaped-v0: {learning_starts: 250}
       PandaPickPlaceWallIK-shaped-fixed-v0: {learning_starts: 250}
+      PandaPickPlaceWallIK-shaped-fixed-overwall-v0: {learning_starts: 250}
       PandaPickPlaceWallIK-naive-v0: {learning_starts: 250}
 
 # ---------------------------------------------------------------------------------------------------
@@ -164,16 +166,19 @@ searches:
       normalize.norm_reward: {choice: [true, false]}
   # The same effort for TD3-IK and for the joint-control baselines: 30 trials each, of about the mean wall
   # time of a PPO-IK trial (5.0 min), on the reading where PPO-IK got furthest (the fixed start: ppo_ik_t25
-  # grips and lifts the cube there) and under ppo_ik_t25's reward weights (env_kwargs_of), so that a
-  # search's returns compare trial with trial and the claim profile's variants share one reward. They
-  # search hyperparameters and observation normalisation only.
+  # grips and lifts the cube there) with the transport term measured over the wall, and under ppo_ik_t25's
+  # reward weights (env_kwargs_of), so that a search's returns compare trial with trial and the claim
+  # profile's variants share one reward. They search hyperparameters and observation normalisation only.
+  # Why over the wall: the first five TD3-IK trials ran with the straight-line transport (search_td3_ik);
+  # td3_ik_t01 grips and lifts the cube in its first move in every evaluation from 3750 moves on, then
+  # carries it straight at the tray, 1 cm above the table, into the wall (transport +0.42, collision -1.09).
   # TD3 joint first: its space is the one TD3-IK starts from
   td3_joint:
     base: td3
     trials: 30
     sampler_seed: 2
     env_kwargs_of: ppo_ik_t25
-    description: TD3, joint control, fixed start, ppo_ik_t25's reward weights
+    description: TD3, joint control, fixed start, transport over the wall, ppo_ik_t25's reward weights
     space: &td3_space
       hyperparams.learning_rate: {log_uniform: [1.0e-4, 3.0e-3]}
       hyperparams.batch_size: {choice: [64, 100, 256]}
@@ -187,7 +192,7 @@ searches:
     trials: 30
     sampler_seed: 1
     env_kwargs_of: ppo_ik_t25
-    description: TD3-IK, fixed start, ppo_ik_t25's reward weights
+    description: TD3-IK, fixed start, transport over the wall, ppo_ik_t25's reward weights
     # Exploration noise from [0.02, 0.3] on the IK env (the noise check above: with 0.2 the scripted
     # policy lifts the cube in 3 % of episodes, so wider noise would fill the buffer with no grasp at all)
     space:
@@ -198,7 +203,7 @@ searches:
     trials: 30
     sampler_seed: 3
     env_kwargs_of: ppo_ik_t25
-    description: PPO, joint control, fixed start, ppo_ik_t25's reward weights
+    description: PPO, joint control, fixed start, transport over the wall, ppo_ik_t25's reward weights
     space:
       hyperparams.learning_rate: {log_uniform: [3.0e-5, 1.0e-3]}
       hyperparams.n_steps: {choice: [512, 1024, 2048, 4096]}
@@ -301,15 +306,16 @@ experiments:
     kind: rl
     description: PPO-IK (RL-IK), shaped reward (Fig 4.3, smoothness, shaped side of the terminations)
     algorithms: [ppo, ppo_ik_t25]  # ppo in smoke, quick and full; the search's ppo_ik_t25 in medium
-    envs: [PandaPickPlaceWallIK-shaped-v0, PandaPickPlaceWallIK-shaped-fixed-v0]  # the fixed start in medium only
+    envs: [PandaPickPlaceWallIK-shaped-v0, PandaPickPlaceWallIK-shaped-fixed-overwall-v0]  # the second in medium only
     thesis_ids: ["Fig 4.3", "Smoothness", "Terminations"]
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [ppo], envs: [PandaPickPlaceWallIK-shaped-v0], hyperparams: {ppo: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
       quick: {<<: *quick, algorithms: [ppo], envs: [PandaPickPlaceWallIK-shaped-v0], total_timesteps: 5120, eval_freq: 512, checkpoint_freq: 1024, estimated_steps_per_s: {ppo: 6.5}}
       # The claim profile (issue 13): the search's best setting (ppo_ik_t25, the only one that lifts the cube) on
-      # the reading where it got furthest (the fixed start), 5 seeds as in the thesis, 49152 moves (its stage-2
-      # run took 45 min on one core beside another job)
-      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, algorithms: [ppo_ik_t25], envs: [PandaPickPlaceWallIK-shaped-fixed-v0],
+      # the reading where it got furthest (the fixed start), with the transport term measured over the wall
+      # (the reading of the other variants' searches, see there), 5 seeds as in the thesis, 49152 moves (its
+      # stage-2 run on the fixed start took 45 min on one core beside another job)
+      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, algorithms: [ppo_ik_t25], envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0],
                total_timesteps: 49152, eval_freq: 3072, checkpoint_freq: 6144, estimated_steps_per_s: {ppo_ik_t25: 18}}
       full: {<<: *full, algorithms: [ppo], envs: [PandaPickPlaceWallIK-shaped-v0], total_timesteps: 51200, eval_freq: 2560, checkpoint_freq: 5120, estimated_steps_per_s: {ppo: 7}}
   td3_joint:
@@ -416,29 +422,41 @@ experiments:
   # search_ppo_ik (5.0 min, evaluation included; 30 trials took 2.5 CPU-hours), at the end-to-end rates of
   # the committed quick runs (2 workers): TD3-IK 20 moves/s, PPO joint 340 steps/s, TD3 joint 80 steps/s
   # over 40k steps with 10k random ones (28k steps in 5 min). Eight evaluations per trial, as in search_ppo_ik.
+  # The TD3-IK search's first five trials, run on the fixed start with the straight-line transport before the
+  # searches moved to the over-the-wall reading (see the searches above)
   search_td3_ik:
     kind: rl
-    description: "Issue 13's search: 30 random TD3-IK settings on the fixed start under ppo_ik_t25's reward weights, seed 100, 6000 moves each"
-    algorithms: [td3_ik]
+    description: "The TD3-IK search's first five trials on the fixed start with the straight-line transport, under ppo_ik_t25's reward weights, seed 100, 6000 moves each"
+    algorithms: [td3_ik_t00, td3_ik_t01, td3_ik_t02, td3_ik_t03, td3_ik_t04]
     envs: [PandaPickPlaceWallIK-shaped-fixed-v0]
     thesis_ids: ["Fig 4.4"]
     profiles:
+      smoke: {<<: *smoke_ik, algorithms: [td3_ik_t00], seeds: [100], hyperparams: {td3_ik_t00: {learning_starts: 8, batch_size: 8}}}
+      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6000, eval_freq: 750, checkpoint_freq: 1500, estimated_steps_per_s: {td3_ik: 11}}
+  search_td3_ik_overwall:
+    kind: rl
+    description: "Issue 13's search: 30 random TD3-IK settings on the fixed start with the transport over the wall, under ppo_ik_t25's reward weights, seed 100, 6000 moves each"
+    algorithms: [td3_ik]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
+    thesis_ids: ["Fig 4.4"]
+    profiles:
       smoke: {<<: *smoke_ik, algorithms: [td3_ik_t00], seeds: [100], hyperparams: {td3_ik: {learning_starts: 8, batch_size: 8}}}
-      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6000, eval_freq: 750, checkpoint_freq: 1500, estimated_steps_per_s: {td3_ik: 20}}
+      # the first five trials on the straight-line reading took 6-12 min each (10.6 moves/s on average, beside one other job)
+      medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 6000, eval_freq: 750, checkpoint_freq: 1500, estimated_steps_per_s: {td3_ik: 11}}
   search_ppo_joint:
     kind: rl
-    description: "Issue 13's search: 30 random PPO joint-control settings on the fixed start under ppo_ik_t25's reward weights, seed 100, 100k steps each"
+    description: "Issue 13's search: 30 random PPO joint-control settings on the fixed start with the transport over the wall, under ppo_ik_t25's reward weights, seed 100, 100k steps each"
     algorithms: [ppo_joint]
-    envs: [PandaPickPlaceWall-shaped-fixed-v0]
+    envs: [PandaPickPlaceWall-shaped-fixed-overwall-v0]
     thesis_ids: ["Fig 4.3"]
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [ppo_joint_t00], seeds: [100], hyperparams: {ppo_joint: {n_steps: 128, batch_size: 64, n_epochs: 2}}}
       medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 100000, eval_freq: 12500, checkpoint_freq: 25000, estimated_steps_per_s: {ppo_joint: 340}}
   search_td3_joint:
     kind: rl
-    description: "Issue 13's search: 30 random TD3 joint-control settings on the fixed start under ppo_ik_t25's reward weights, seed 100, 28k steps each"
+    description: "Issue 13's search: 30 random TD3 joint-control settings on the fixed start with the transport over the wall, under ppo_ik_t25's reward weights, seed 100, 28k steps each"
     algorithms: [td3_joint]
-    envs: [PandaPickPlaceWall-shaped-fixed-v0]
+    envs: [PandaPickPlaceWall-shaped-fixed-overwall-v0]
     thesis_ids: ["Fig 4.4"]
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [td3_joint_t00], seeds: [100], hyperparams: {td3_joint: {learning_starts: 128, batch_size: 32}}}
