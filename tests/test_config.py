@@ -146,12 +146,7 @@ def test_every_committed_quick_record_is_still_found_complete():
     from harness.records import Record
 
     root = config.REPRODUCTIONS.parent / "results"
-    # ch3's quick profile gained CrossQ, DSAC-T and SQL (issue 14), whose jobs are still to run: until
-    # they are, only the records present are checked
-    rerun_pending = {"ch3"}
     for chapter in ("ch3", "ch4", "ch6", "ch7"):
         _, jobs = config.jobs_for(chapter, "quick")
         states = [Record(j.record_dir(root)).state() for j in jobs]
-        if chapter in rerun_pending:
-            states = [s for s in states if s != "missing"]
         assert states == ["complete"] * len(states), chapter
