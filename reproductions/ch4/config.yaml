@@ -192,7 +192,7 @@ searches:
     trials: 30
     sampler_seed: 1
     env_kwargs_of: ppo_ik_t25
-    description: TD3-IK, fixed start, transport over the wall, ppo_ik_t25's reward weights
+    description: TD3-IK, ppo_ik_t25's reward weights
     # Exploration noise from [0.02, 0.3] on the IK env (the noise check above: with 0.2 the scripted
     # policy lifts the cube in 3 % of episodes, so wider noise would fill the buffer with no grasp at all)
     space:

@@ -96,7 +96,8 @@ def build(ctx: ReportContext) -> Artefact:
                  *(_fmt_value(r.get(k)) for k in keys)] for i, r in enumerate(rows)]
         best = rows[0]
         solved = [r for r in rows if r["success_last"] >= common.SOLVED]
-        what = (spec.get("description") if exp == PREFIX + name else None) or ctx.cfg["experiments"][exp].get("description", "")
+        # the experiment says which env and budget its trials ran on; the search's own description is the fallback
+        what = ctx.cfg["experiments"][exp].get("description") or spec.get("description", "")
         md += [f"**`{exp}`** ({what}, on {', '.join(f'`{e}`' for e in sorted({r['env'] for r in rows}))}): "
                f"{done} of {planned} trials complete"
                f"{'' if len(rows) == done else f', {len(rows) - done} running'}; trials with a last-window success rate "
