@@ -76,8 +76,15 @@ def build(ctx: ReportContext) -> Artefact:
     plotting.style()
     md, files, all_rows = [], [], []
     # success on top (what the claim is about); the return below shows how far trials got where none succeeds
-    fig, axes = plt.subplots(2, len(present), figsize=(4.6 * len(present), 5.8), squeeze=False, sharex="col")
-    for ax, ax_ret, exp in zip(axes[0], axes[1], present):
+    # one column per search, at most four to a row; each search has its success panel above its return panel
+    ncols = min(4, len(present))
+    nrows = -(-len(present) // ncols)
+    fig, axes = plt.subplots(2 * nrows, ncols, figsize=(4.6 * ncols, 5.8 * nrows), squeeze=False)
+    for k in range(len(present), nrows * ncols):  # the unused cells of the last row, both panels
+        axes[2 * (k // ncols)][k % ncols].set_visible(False)
+        axes[2 * (k // ncols) + 1][k % ncols].set_visible(False)
+    cells = [(axes[2 * (k // ncols)][k % ncols], axes[2 * (k // ncols) + 1][k % ncols]) for k in range(len(present))]
+    for (ax, ax_ret), exp in zip(cells, present):
         rows = trial_rows(ctx, cur, exp)
         all_rows += rows
         # the search whose trials the experiment runs: search_<name> runs <name>'s, and another experiment
@@ -120,7 +127,8 @@ def build(ctx: ReportContext) -> Artefact:
         ax.set_ylim(-0.05, 1.05)
         ax.set_title(f"{exp}: {len(rows)} trials", fontsize=8)
         ax.legend(loc="upper left", fontsize=7)
-        ax_ret.set_xlabel("env steps (moves)")
+        ik = all("IK" in str(e) for e in ctx.cfg["experiments"][exp].get("envs", []))
+        ax_ret.set_xlabel("env steps (moves)" if ik else "env steps")
         ax_ret.set_ylabel("evaluation return")
     files += plotting.save(fig, ctx.figures_dir / "search")
     table = ctx.tables_dir / "search.csv"
