@@ -80,11 +80,15 @@ def build(ctx: ReportContext) -> Artefact:
     ncols = min(4, len(present))
     nrows = -(-len(present) // ncols)
     fig, axes = plt.subplots(2 * nrows, ncols, figsize=(4.6 * ncols, 5.8 * nrows), squeeze=False)
-    for k in range(len(present), nrows * ncols):  # the unused cells of the last row, both panels
-        axes[2 * (k // ncols)][k % ncols].set_visible(False)
-        axes[2 * (k // ncols) + 1][k % ncols].set_visible(False)
-    cells = [(axes[2 * (k // ncols)][k % ncols], axes[2 * (k // ncols) + 1][k % ncols]) for k in range(len(present))]
-    for (ax, ax_ret), exp in zip(cells, present):
+    def panels(k):  # search k's success and return panels
+        row, col = divmod(k, ncols)
+        return axes[2 * row][col], axes[2 * row + 1][col]
+
+    for k in range(len(present), nrows * ncols):  # the unused cells of the last row
+        for ax in panels(k):
+            ax.set_visible(False)
+    for k, exp in enumerate(present):
+        ax, ax_ret = panels(k)
         rows = trial_rows(ctx, cur, exp)
         all_rows += rows
         # the search whose trials the experiment runs: search_<name> runs <name>'s, and another experiment
