@@ -46,6 +46,20 @@ def _identity(rec: Record) -> dict[str, Any]:
     return meta
 
 
+def _job_wall_time(meta: dict[str, Any]) -> float | None:
+    """A record's whole wall time [s], earlier attempts included.
+
+    Records written before summaries carried the cumulative time hold the last attempt's time in
+    ``wall_time_s``; an RL record's ``train_wall_time_s`` (training and evaluations up to the end,
+    resumed attempts included) is then the better of the two. For newer records the summary's is
+    never less, so the larger of the two is right for both.
+    """
+    wall = meta.get("wall_time_s")
+    train = (meta.get("metrics") or {}).get("train_wall_time_s")
+    values = [float(v) for v in (wall, train) if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    return max(values) if values else None
+
+
 def load_records(results_root: Path, profile: str, chapter: str, experiment: str | None = None) -> pd.DataFrame:
     """One row per record folder: identity, state, status, error, wall time and flattened metrics."""
     rows = []
@@ -61,7 +75,7 @@ def load_records(results_root: Path, profile: str, chapter: str, experiment: str
             "config_hash": meta.get("config_hash"),
             "state": state,
             "error": meta.get("error"),
-            "wall_time_s": meta.get("wall_time_s"),
+            "wall_time_s": _job_wall_time(meta),
             "git_commit": meta.get("git_commit"),
             "path": str(d),
         }

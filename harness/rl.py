@@ -395,6 +395,9 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
         "train_wall_time_s": train_wall,
         "steps_per_s": steps / train_wall if train_wall > 0 else None,
         "resumed_from_step": run.resumed_from,
+        # the wall time of the earlier attempts this one resumed from (the checkpoint's), 0 for a fresh run;
+        # the runner adds it to this attempt's time for the summary's cumulative ``wall_time_s``
+        "resumed_wall_time_s": float(run.wall_offset),
         "n_eval_points": len(run.rows),
     }
     n_final = cfg.get("final_eval_episodes", 0)

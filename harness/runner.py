@@ -89,7 +89,10 @@ def run_job(job: Job | dict[str, Any], results_root: str | Path, data_dir: str |
             summary.update(status="done", metrics=metrics, error=None, traceback=None)
         except Exception as exc:  # the job's own failure: recorded, never raised
             summary.update(status="failed", metrics=None, error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())
-        summary["wall_time_s"] = time.perf_counter() - t0
+        # ``wall_time_s`` is the job's whole time, earlier attempts it resumed from included (an RL job
+        # reports theirs as ``resumed_wall_time_s``); ``attempt_wall_time_s`` is this attempt's alone.
+        summary["attempt_wall_time_s"] = time.perf_counter() - t0
+        summary["wall_time_s"] = summary["attempt_wall_time_s"] + float((summary["metrics"] or {}).get("resumed_wall_time_s") or 0.0)
         summary["finished"] = _now()
         write_json_atomic(rec.summary_path, summary)
         out = {**base, "status": summary["status"], "wall_time_s": summary["wall_time_s"]}

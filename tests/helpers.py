@@ -2,7 +2,7 @@
 
 from harness.records import Record
 
-TIMING_KEYS = {"wall_time_s", "train_wall_time_s", "steps_per_s"}
+TIMING_KEYS = {"wall_time_s", "train_wall_time_s", "resumed_wall_time_s", "steps_per_s"}
 
 
 def curve_without_times(rec: Record):

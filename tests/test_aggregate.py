@@ -89,3 +89,23 @@ def test_mean_std_table_format():
     df.loc[(df.algorithm == "A") & (df.env == "t1") & (df.seed == 0), "final_eval_return"] = 54.0
     t = aggregate.mean_std_table(df, "final_eval_return")
     assert t.loc["t1", "A"] == "51 ± 2 (4)" and t.loc["t2", "B"] == "100 ± 0 (4)"
+
+
+def test_load_records_gives_each_job_its_whole_wall_time(tmp_path):
+    """Old summaries hold the last attempt's time; an RL record's train_wall_time_s then counts the
+    earlier attempts too. New summaries hold the whole time, which is never less."""
+    from harness.records import write_json_atomic
+
+    cases = {
+        "old_resumed": ({"wall_time_s": 10.0, "metrics": {"train_wall_time_s": 100.0, "resumed_from_step": 500}}, 100.0),
+        "new_resumed": ({"wall_time_s": 112.0, "attempt_wall_time_s": 12.0,
+                         "metrics": {"train_wall_time_s": 110.0, "resumed_wall_time_s": 100.0}}, 112.0),
+        "task": ({"wall_time_s": 7.5, "metrics": {"task_wall_time_s": 7.0}}, 7.5),
+        "failed": ({"wall_time_s": 3.0, "metrics": None}, 3.0),
+    }
+    for name, (summary, _) in cases.items():
+        write_json_atomic(tmp_path / "medium" / "chx" / "exp" / f"{name}__Env-v0__seed0__abc" / "summary.json",
+                          {"experiment": "exp", "algorithm": name, "status": "done", **summary})
+    df = aggregate.load_records(tmp_path, "medium", "chx").set_index("algorithm")
+    for name, (_, expected) in cases.items():
+        assert df.loc[name, "wall_time_s"] == pytest.approx(expected), name

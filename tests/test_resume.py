@@ -60,6 +60,11 @@ def test_sigkill_then_rerun_resumes(tmp_path):
     assert curve[: len(rows_before)] == rows_before
     walls = [r["wall_time_s"] for r in curve]
     assert walls == sorted(walls)
+    # the summary's wall time is the whole job's: the checkpoint's time plus this attempt's
+    s = long.summary()
+    assert m["resumed_wall_time_s"] == pytest.approx(rows_before[-1]["wall_time_s"], abs=5.0)
+    assert s["wall_time_s"] == pytest.approx(s["attempt_wall_time_s"] + m["resumed_wall_time_s"])
+    assert s["wall_time_s"] >= walls[-1] and s["wall_time_s"] > s["attempt_wall_time_s"]
     report = (tmp_path / "smoke" / "tch" / "REPORT.md").read_text()
     assert "| resume | 2 | 0 | 0 |" in report
 
