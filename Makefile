@@ -12,7 +12,7 @@ export AZIZ_DATA_DIR ?= $(abspath ../shared/data)
 WORKERS_FLAG := $(if $(WORKERS),--workers $(WORKERS),)
 
 
-.PHONY: help system-deps setup test test-fast smoke reproduce-ch3 reproduce-ch4 reproduce-ch6 reproduce-ch7 figures bench clean-results
+.PHONY: help system-deps setup lint test test-fast smoke reproduce-ch3 reproduce-ch4 reproduce-ch6 reproduce-ch7 figures bench clean-results
 
 help: ## this list
 	@grep -E '^[a-zA-Z0-9_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -43,7 +43,10 @@ $(VENV)/.installed: pyproject.toml
 
 setup: $(VENV)/.installed ## create .venv (if missing) and install the project with its test extras
 
-test: setup ## the test suite (about 10-15 minutes on 2 cores)
+lint: setup ## ruff (pyflakes, pycodestyle, import order, pyupgrade, bugbear; settings in pyproject.toml)
+	$(VENV)/bin/ruff check .
+
+test: setup lint ## lint, then the test suite (about 10-15 minutes on 2 cores)
 	$(PYTHON) -m pytest -q $(ARGS)
 
 test-fast: setup ## the tests that take seconds (no sweeps, no Ray)

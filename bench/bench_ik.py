@@ -53,7 +53,7 @@ PYBULLET_CONFIGS = {
 def _pybullet_solver(cid, robot):
     lower = list(K.Q_MIN) + [0.0, 0.0]
     upper = list(K.Q_MAX) + [0.04, 0.04]
-    ranges = [u - l for l, u in zip(lower, upper)]
+    ranges = [hi - lo for lo, hi in zip(lower, upper)]
 
     def solve(T, q0, maxNumIterations, residualThreshold, nullspace=False):
         for j in range(7):
@@ -130,7 +130,7 @@ def main(argv=None) -> dict:
     q_res = {name: [] for name in [*ours, *PYBULLET_CONFIGS]}
     t_res = {name: [] for name in q_res}
     for k in range(args.n):
-        for i, (name, opts) in enumerate(ours.items()):
+        for name, opts in ours.items():
             t = time.perf_counter()
             res = K.solve_ik(targets[k], starts[k], seed=args.seed * 100003 + k, **opts)
             t_res[name].append(time.perf_counter() - t)
@@ -152,7 +152,7 @@ def main(argv=None) -> dict:
     pybullet.disconnect(cid)
 
     reference = "ours LM (eq. 4.7, defaults)"
-    for name, r in results.items():
+    for r in results.values():
         r["time_ratio_ours_over_this"] = results[reference]["time_per_solve_median_s"] / r["time_per_solve_median_s"]
 
     header = f"{'solver':44s} {'success':>8s} {'succ*':>6s} {'pos med':>9s} {'pos p95':>9s} {'ori med':>9s} {'ori p95':>9s} {'t med ms':>9s} {'ours/this':>9s}"

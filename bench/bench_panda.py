@@ -33,7 +33,6 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench.panda_reference import ReferenceIKEnv, ReferenceJointEnv  # noqa: E402
-from envs.panda import kinematics as K  # noqa: E402
 from envs.panda.pick_place import PandaPickPlaceWallEnv, PandaPickPlaceWallIKEnv  # noqa: E402
 from envs.panda.scripted import scripted_ik_policy  # noqa: E402
 

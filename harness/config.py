@@ -41,8 +41,8 @@ from typing import Any
 import yaml
 
 from harness.algorithms import check_hyperparams, import_object, known_algorithms
-from harness.search import expand_searches
 from harness.errors import ConfigError, unknown
+from harness.search import expand_searches
 
 # medium: one claim decided on a small machine (e.g. chapter 3's Hopper learning speed), run in the
 # background over several sessions; only the experiments that define it have it.
@@ -161,7 +161,7 @@ class Job:
         }
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> "Job":
+    def from_dict(cls, d: dict[str, Any]) -> Job:
         return cls(**d)
 
 

@@ -70,7 +70,7 @@ class Artefact:
         return "; ".join(f"{v.claim}: {v.cell()}" for v in self.claims)
 
 
-def drawn_by(module, built: "Artefact | list[Artefact]") -> list[Artefact]:
+def drawn_by(module, built: Artefact | list[Artefact]) -> list[Artefact]:
     """The artefacts a script's ``build`` returned, each naming that script (the id table's column)
     unless it names another already."""
     arts = built if isinstance(built, list) else [built]

@@ -99,7 +99,7 @@ def summarise_episode_info(finals: list[dict[str, Any]], keys: list[str]) -> dic
     return out
 
 
-def stop_hook(run: "RLRun", step: int) -> None:
+def stop_hook(run: RLRun, step: int) -> None:
     """The test hook :data:`STOP_HOOK_ENV`: ``<algorithm>:<step>:<action>`` makes that algorithm's
     jobs (``*``: every job's) stop themselves right after their first checkpoint at or past
     ``step``, once per record (a retry or a rerun goes on). ``exit`` ends the process as a kill
@@ -134,7 +134,7 @@ def _callback_class():
     class HarnessCallback(BaseCallback):
         """Evaluates, keeps the best model, checkpoints and reports progress, on env-step counts."""
 
-        def __init__(self, runner: "RLRun"):
+        def __init__(self, runner: RLRun):
             super().__init__(verbose=0)
             self.runner = runner
             self.train_metrics: dict[str, float] = {}

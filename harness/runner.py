@@ -12,8 +12,9 @@ import fcntl
 import os
 import time
 import traceback
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from harness.config import Job
 from harness.errors import unknown
@@ -34,7 +35,7 @@ def _kind_runner(kind: str) -> Callable[..., dict[str, Any]]:
 
 
 def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
 
 def run_job(job: Job | dict[str, Any], results_root: str | Path, data_dir: str | None = None) -> dict[str, Any]:

@@ -36,8 +36,8 @@ A claim over runs paired by seed, the effect the mean difference of a per-run me
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -91,7 +91,7 @@ class Verdict:
     note: str = ""  # what else the reader needs (readings, a factor, why not testable)
     profile: str = "full"
     quote: str = ""  # the thesis's words, with their line
-    parts: tuple["Verdict", ...] = field(default=(), repr=False)
+    parts: tuple[Verdict, ...] = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
         if self.label not in LABELS:

@@ -3,8 +3,6 @@ holds drawn data, not an empty frame (axes, grid and text are black or grey; dat
 
 from pathlib import Path
 
-import numpy as np
-
 MIN_COLOURED = 0.002  # share of the pixels that are coloured (not grey): lines, bands, markers, renders
 
 

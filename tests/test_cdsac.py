@@ -7,9 +7,9 @@ import re
 
 import gymnasium as gym
 import numpy as np
-from scipy import special
 import pytest
 import torch as th
+from scipy import special
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy

@@ -6,10 +6,9 @@ import subprocess
 import pandas as pd
 import pytest
 
+from reproductions.ch4 import common as C  # noqa: E402
 from tests.conftest import ROOT, harness_cmd
 from tests.figure_checks import assert_figure  # noqa: E402
-
-from reproductions.ch4 import common as C  # noqa: E402
 
 IDS = ("Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", "Terminations", "Smoothness")
 

@@ -1,6 +1,5 @@
 """Chapter 3's claim tests on synthetic curves with known answers."""
 
-import numpy as np
 import pandas as pd
 
 from harness import verdicts as V

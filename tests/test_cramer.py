@@ -97,8 +97,8 @@ def test_gradient_in_q_is_minus_two_b():
     for mu_a, sigma_a, mu_b, sigma_b in [(0.0, 3.0, 1.0, 0.5), (5.0, 0.1, 4.0, 2.0), (0.0, 50.0, 10.0, 0.0)]:
         mu = th.tensor(mu_a, dtype=th.float64, requires_grad=True)
         cramer_gaussian(mu, sigma_a, mu_b, sigma_b).backward()
-        cdf_b = (lambda x: special.ndtr((x - mu_b) / sigma_b)) if sigma_b > 0 else (lambda x: float(x >= mu_b))
-        integrand = lambda x: (special.ndtr((x - mu_a) / sigma_a) - cdf_b(x)) * np.exp(-0.5 * ((x - mu_a) / sigma_a) ** 2) / (sigma_a * np.sqrt(2 * np.pi))  # noqa: E731
+        cdf_b = (lambda x: special.ndtr((x - mu_b) / sigma_b)) if sigma_b > 0 else (lambda x: float(x >= mu_b))  # noqa: B023 (used within this pass)
+        integrand = lambda x: (special.ndtr((x - mu_a) / sigma_a) - cdf_b(x)) * np.exp(-0.5 * ((x - mu_a) / sigma_a) ** 2) / (sigma_a * np.sqrt(2 * np.pi))  # noqa: B023 (used within this pass)
         points = sorted({mu_a + k * sigma_a for k in BREAKS} | {mu_b})
         b = sum(integrate.quad(integrand, lo, hi, epsabs=1e-13, limit=200)[0] for lo, hi in zip(points[:-1], points[1:]))
         assert mu.grad.item() == pytest.approx(-2 * b, abs=1e-8)

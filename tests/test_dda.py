@@ -7,13 +7,13 @@ import pytest
 import torch
 
 from agents.ensembles.dda import (
-    DegenerateLearnerError,
-    learner_diagnostics,
     DDAConfig,
+    DegenerateLearnerError,
     average_diversity,
     bootstrap_data,
     dda,
     diversity,
+    learner_diagnostics,
     misclassified,
 )
 from agents.ensembles.learners import (

@@ -19,7 +19,16 @@ from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
 from agents.cdsac.losses import cramer_gaussian_fast, cramer_gaussian_grid_unchecked
-from agents.cdsac.policies import SIGMA_MAX, SIGMA_MIN, Actor, CDSACPolicy, Critic, MlpPolicy, MultiInputPolicy, check_sigma_bounds
+from agents.cdsac.policies import (
+    SIGMA_MAX,
+    SIGMA_MIN,
+    Actor,
+    CDSACPolicy,
+    Critic,
+    MlpPolicy,
+    MultiInputPolicy,
+    check_sigma_bounds,
+)
 from agents.critic_estimates import smaller_critic_mean
 
 SelfCDSAC = TypeVar("SelfCDSAC", bound="CDSAC")

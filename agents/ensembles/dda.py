@@ -31,8 +31,8 @@ degenerate the phase ends there (an initial learner that stays degenerate fails 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
-from typing import Callable
 
 import numpy as np
 

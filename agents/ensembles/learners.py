@@ -20,8 +20,8 @@ Two training losses:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
-from typing import Callable
 
 import numpy as np
 import torch
@@ -238,7 +238,7 @@ def fit_base_learner(
     config: LearnerConfig,
     sample_weight: np.ndarray | None = None,
     seed: int = 0,
-    on_epoch: Callable[[int, "VGGNet"], None] | None = None,
+    on_epoch: Callable[[int, VGGNet], None] | None = None,
 ) -> BaseLearner:
     """Train a base learner on images x (N, C, H, W) with labels y in {-1, 1}.
 

@@ -193,7 +193,7 @@ class LatentSpaceBoosting:
 
     # --------------------------------------------------------------------------- fitting
 
-    def fit(self, x, y, x_val=None, y_val=None, n_classes: int | None = None, on_step=None) -> "LatentSpaceBoosting":
+    def fit(self, x, y, x_val=None, y_val=None, n_classes: int | None = None, on_step=None) -> LatentSpaceBoosting:
         """Run Algorithm 7.1 on the training set (x, y); (x_val, y_val) drives early stopping.
 
         x: images (N, C, H, W); y: class indices 0..M-1 (M = ``n_classes``, else the largest

@@ -10,8 +10,8 @@ forward pass are chapter 6's (:mod:`agents.ensembles.learners`). Re-exported by
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 import torch

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 import cvxpy as cp
 import numpy as np
 
-
 # cvxpy name, default formulation. Both solvers are fastest on (6.6) (n_learners + 1 rows instead
 # of |T|; dual simplex on (6.5) is ~10x slower). With formulation="primal" the u returned by
 # Clarabel are its conic multipliers, strictly positive for every point; on (6.6) cvxpy clips the

@@ -12,9 +12,9 @@ import numpy as np
 
 from agents.ensembles.master_lp import (
     HIGHS_ADD_TOL,
+    WARM_HIGHS_OPTIONS,
     MasterSolution,
     MasterSolveError,
-    WARM_HIGHS_OPTIONS,
     check_labels,
     check_nu,
     check_outputs,

@@ -7,7 +7,8 @@ and search the factor by bisection. What "widen" and "count" mean is each chapte
 
 from __future__ import annotations
 
-from typing import Callable, TypeVar
+from collections.abc import Callable
+from typing import TypeVar
 
 Config = TypeVar("Config")
 

@@ -16,8 +16,8 @@ import os
 import pickle
 import tarfile
 import urllib.request
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 

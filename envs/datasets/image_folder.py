@@ -14,8 +14,8 @@ from __future__ import annotations
 import io
 import os
 import tarfile
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Iterable, Sequence
 
 import numpy as np
 from PIL import Image

@@ -32,15 +32,24 @@ from __future__ import annotations
 import functools
 import inspect
 import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Callable, Iterator
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from envs.panda.fk import N_JOINTS, Q_MAX, Q_MIN, as_joints, as_targets, chain_frames, is_int, lazy_rng, random_configurations
 from envs.panda.lm_step import (
-    IK_METHODS, NU_MAX, NU_MIN, Options, Targets, check_options, evaluate, jacobian, lm_step, residuals,
+    IK_METHODS,
+    NU_MAX,
+    NU_MIN,
+    Options,
+    Targets,
+    check_options,
+    evaluate,
+    jacobian,
+    lm_step,
+    residuals,
 )
 
 __all__ = ["IK_METHODS", "IKResult", "IKBatchResult", "IKIterate", "solve_ik", "solve_ik_batch", "ik_iterates"]

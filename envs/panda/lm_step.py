@@ -53,7 +53,7 @@ class Targets:
         self.p = T[:, :3, 3]
         self.rpy = euler_from_rotation(self.R)
 
-    def take(self, idx: np.ndarray) -> "Targets":
+    def take(self, idx: np.ndarray) -> Targets:
         sub = Targets.__new__(Targets)
         sub.T, sub.R, sub.p, sub.rpy = self.T[idx], self.R[idx], self.p[idx], self.rpy[idx]
         return sub

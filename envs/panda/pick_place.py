@@ -102,6 +102,7 @@ import pybullet_data
 from gymnasium import spaces
 
 from . import kinematics as K
+from .reward import ShapedReward, grasp_misalignment, transport_distance
 from .scene import (
     ARM_FORCES,
     ARM_JOINTS,
@@ -114,9 +115,9 @@ from .scene import (
     FINGER_JOINTS,
     FINGER_OPEN,
     FLANGE_TO_TCP,
+    FRANKA_MIN_JOINT_SPEED,
     GRIPPER_TIME,
     HOME,
-    FRANKA_MIN_JOINT_SPEED,
     IK_JOINT_SPEED,
     IK_MAX_ITERATIONS,
     IK_MAX_MOVES,
@@ -144,7 +145,6 @@ from .scene import (
     ik_action,
     tcp_pose_from_action,
 )
-from .reward import ShapedReward, grasp_misalignment, transport_distance
 from .scripted import scripted_ik_policy
 from .smoothness import JointSmoothness
 

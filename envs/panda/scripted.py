@@ -11,6 +11,7 @@ import numpy as np
 
 from .scene import CUBE_HALF, TABLE_TOP, WALL_CENTER, WALL_SIZE, ik_action
 
+
 def scripted_ik_policy(obs) -> np.ndarray:
     """Eight hand-written moves through the RL-IK interface that solve the task.
 

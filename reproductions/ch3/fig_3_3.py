@@ -13,7 +13,6 @@ import os
 import subprocess
 import sys
 import textwrap
-from pathlib import Path
 
 from harness import plotting
 from harness.report import Artefact, ReportContext

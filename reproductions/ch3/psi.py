@@ -44,7 +44,7 @@ def eval_hook(model, hook_ctx: dict[str, Any]) -> dict[str, float]:
     return {"psi_abs_mean": float(psi_abs.mean()), "sigma_mean": float(samples[:, 0].mean())}
 
 
-def load(ctx) -> "Any":
+def load(ctx) -> Any:
     """All ``psi_samples.csv`` rows of the profile's C-DSAC matrix runs, with env and seed."""
     import pandas as pd
 

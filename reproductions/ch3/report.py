@@ -5,9 +5,21 @@ from __future__ import annotations
 from pathlib import Path
 
 from harness.report import Artefact, ReportContext, drawn_by
-
-from reproductions.ch3 import (ablations, claims, fig_3_1_3_2, fig_3_3, fig_3_4, fig_3_5, overestimation_fig, peers, psi,
-                              rliable_aggregate, tab_2_1_2_2_fig_2_2_2_3, tab_3_1_3_2, tab_3_3)
+from reproductions.ch3 import (
+    ablations,
+    claims,
+    fig_3_1_3_2,
+    fig_3_3,
+    fig_3_4,
+    fig_3_5,
+    overestimation_fig,
+    peers,
+    psi,
+    rliable_aggregate,
+    tab_2_1_2_2_fig_2_2_2_3,
+    tab_3_1_3_2,
+    tab_3_3,
+)
 
 NOTES = """
 - **Profiles.** `smoke` checks the pipeline (hundreds of steps); `quick` is a reduced budget sized for
@@ -85,7 +97,7 @@ def _gmm(ctx: ReportContext) -> list[Artefact]:
             art.verdict = "not testable at this budget"
             continue
         elif coincide:
-            art.verdict = ("supported: every fit within a CDF gap of %.2f" % GMM_COINCIDE if max(g) <= GMM_COINCIDE
+            art.verdict = (f"supported: every fit within a CDF gap of {GMM_COINCIDE:.2f}" if max(g) <= GMM_COINCIDE
                            else "contradicted: a fit's CDF stays visibly off the target's")
         else:
             art.verdict = ("supported: the large network's fits stay visibly off the targets" if max(g) > GMM_COINCIDE

@@ -8,6 +8,7 @@ from pathlib import Path
 from harness.report import Artefact, ReportContext
 from reproductions.ch3 import common
 
+
 def thesis_column(ref: dict) -> dict[str, str]:
     """Table 3.1's values (``reference.yaml``) under the names of the configs' hyperparameters."""
     v = ref.get("values") or {}

@@ -67,7 +67,7 @@ def build(ctx: ReportContext) -> Artefact:
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.0, 3.4), gridspec_kw={"width_ratios": [1.1, 1]})
     short = {naive_exp: "naive", shaped_exp: "shaped"}
     bars = [(f"{short[r['experiment']]}\n{r['when'].split()[0]}", r) for r in rows]
-    for i, (name, r) in enumerate(bars):
+    for i, (_, r) in enumerate(bars):
         bottom = 0.0
         for c in CAUSES:
             if r[c] > 0:

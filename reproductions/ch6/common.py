@@ -6,8 +6,23 @@ from __future__ import annotations
 import pandas as pd
 
 from harness.report import ReportContext, md_table  # noqa: F401
-from reproductions.ensembles import (budget_of, coverage, curves, data_label, env_label, fmt_count, fmt_ms,  # noqa: F401
-                                     job_configs, label, mean_std, quote, records, status_of, sub, write_rows_csv)
+from reproductions.ensembles import (  # noqa: F401
+    budget_of,
+    coverage,
+    curves,
+    data_label,
+    env_label,
+    fmt_count,
+    fmt_ms,
+    job_configs,
+    label,
+    mean_std,
+    quote,
+    records,
+    status_of,
+    sub,
+    write_rows_csv,
+)
 
 THESIS_SIZES = (10_000, 2_000)  # training, validation images of every thesis instance
 EASY, HARD = "cifar10-3v8", "cifar10-3v2"

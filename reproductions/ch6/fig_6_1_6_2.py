@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from harness import plotting, verdicts as V
+from harness import plotting
+from harness import verdicts as V
 from harness.report import Artefact, ReportContext
 from reproductions.ch6 import common
 

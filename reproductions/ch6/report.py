@@ -4,8 +4,17 @@
 from __future__ import annotations
 
 from harness.report import Artefact, ReportContext, drawn_by
-from reproductions.ch6 import (common, fig_6_1_6_2, fig_6_3_6_4, tab_6_1, tab_6_2_6_3_6_4, tab_6_5, tab_6_6_6_7,
-                               tab_6_8_6_9_6_10, why_degenerate)
+from reproductions.ch6 import (
+    common,
+    fig_6_1_6_2,
+    fig_6_3_6_4,
+    tab_6_1,
+    tab_6_2_6_3_6_4,
+    tab_6_5,
+    tab_6_6_6_7,
+    tab_6_8_6_9_6_10,
+    why_degenerate,
+)
 
 IDS = ("Tab 6.1", "Tab 6.2", "Tab 6.3", "Tab 6.4", "Tab 6.5", "Tab 6.6", "Tab 6.7", "Tab 6.8", "Tab 6.9", "Tab 6.10",
        "Fig 6.1", "Fig 6.2", "Fig 6.3", "Fig 6.4")

@@ -8,7 +8,6 @@ iterations, and the misclassified counts of that ensemble.
 
 from __future__ import annotations
 
-import numpy as np
 import pandas as pd
 
 from harness.report import Artefact, ReportContext

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from harness.report import ReportContext
 from reproductions import ensembles
 from reproductions.ensembles import data_label, env_label, label, md_table, sub, write_rows_csv  # noqa: F401
-from harness.report import ReportContext
 
 EXPERIMENTS = ("lsb_multiclass", "baselines_multiclass", "binary")
 ORDER = ("lsb", "lsb_nodiv", "bagging", "dda", "single", "single_big")
@@ -60,7 +60,7 @@ def mean_sd(values) -> str:
     return ensembles.fmt_ms(values, 1, n=False)
 
 
-def band(ax, stats: pd.DataFrame, x: str, color: str, label: str, style: str = "-o") -> None:
+def band(ax, stats: pd.DataFrame, x: str, color: str, label: str, style: str = "-o") -> None:  # noqa: F811 (the legend label; shadows the re-export)
     if stats.empty:
         return
     ax.plot(stats[x], stats["mean"], style, ms=3, color=color, label=label)

@@ -81,7 +81,7 @@ def thesis_verdict(runs: pd.DataFrame, *, profile: str, quote: str = "") -> tupl
     for e in envs:
         r = runs[runs["env"] == e]
 
-        def mean(algo, col):
+        def mean(algo, col, r=r):
             if col not in r:
                 return float("nan")
             v = pd.to_numeric(r.loc[r["algorithm"] == algo, col], errors="coerce")
