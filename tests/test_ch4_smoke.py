@@ -259,6 +259,37 @@ def test_search_rows_are_one_per_setting_and_env(tmp_path):
         "hyperparams.learning_rate"]
 
 
+def test_search_effort_sums_each_search_over_its_experiments(tmp_path):
+    """The effort table counts a search's complete trials over every experiment that ran its settings,
+    adds their steps and hours, and leaves a running trial out."""
+    from harness.config import load_chapter
+    from harness.report import ReportContext
+    from reproductions.ch4 import search
+
+    cfg = load_chapter("ch4")
+    ctx = ReportContext("ch4", "medium", tmp_path, cfg, {}, tmp_path)
+    rows = []
+    for exp, algo, env, lifted, state in (
+            ("search_ppo_ik", "ppo_ik_t25", "PandaPickPlaceWallIK-shaped-v0", 0.0, "complete"),
+            ("search_ppo_ik_long", "ppo_ik_t25", "PandaPickPlaceWallIK-shaped-fixed-v0", 0.5, "complete"),
+            ("search_ppo_ik", "ppo_ik_t12", "PandaPickPlaceWallIK-shaped-v0", 1.0, "incomplete"),
+            ("search_ppo_joint", "ppo_joint_t00", "PandaPickPlaceWall-shaped-fixed-overwall-v0", 0.2, "complete")):
+        rows += _run(exp, 100, [(k * 1000, k * 0.1, {"eval_is_success": 0.0, "eval_cube_lifted": lifted,
+                                                     "eval_return_mean": 1.0}) for k in range(1, 5)],
+                     algorithm=algo, env=env, state=state)
+    cur = _curves(rows)
+    all_rows = [r for exp in ("search_ppo_ik", "search_ppo_ik_long", "search_ppo_joint") for r in search.trial_rows(ctx, cur, exp)]
+    effort = {e["search"]: e for e in search.effort_rows(ctx, all_rows)}
+    assert sorted(effort) == ["ppo_ik", "ppo_joint"]
+    ik = effort["ppo_ik"]
+    assert (ik["trials"], ik["settings"], ik["env_steps"], ik["ever_lifted"]) == (2, 1, 8000, 1)
+    assert ik["hours"] == pytest.approx(0.8) and ik["experiments"] == "search_ppo_ik search_ppo_ik_long"
+    assert ik["best_trial"] == "ppo_ik_t25" and ik["best_lifted_last"] == pytest.approx(0.5)
+    assert effort["ppo_joint"]["trials"] == 1 and effort["ppo_joint"]["variant"] == cfg["searches"]["ppo_joint"]["description"]
+    md = "\n".join(search._effort_markdown(list(effort.values())))
+    assert "| `ppo_ik` |" in md and "| 2 | 1 | 8,000 | 0.8 |" in md
+
+
 def test_rollout_names_what_a_directory_lacks(tmp_path, capsys):
     from reproductions.ch4 import rollout
 

@@ -35,7 +35,8 @@ def trial_rows(ctx: ReportContext, cur: pd.DataFrame, experiment: str) -> list[d
         spec = (ctx.cfg["algorithms"].get(algo) or {}).get("search") or {}
         c = c.sort_values("step")
         last = c.tail(common.WINDOW)
-        row = {"experiment": experiment, "trial": algo, "env": env, "index": spec.get("trial"), "state": c["state"].iloc[0],
+        row = {"experiment": experiment, "search": spec.get("name", experiment[len(PREFIX):]), "trial": algo, "env": env,
+               "index": spec.get("trial"), "state": c["state"].iloc[0],
                "moves": int(c["step"].max()), "hours": float(c["wall_time_s"].max()) / 3600.0,
                "success_last": float(last["eval_is_success"].mean()) if "eval_is_success" in c else float("nan"),
                "success_best": float(c["eval_is_success"].max()) if "eval_is_success" in c else float("nan"),
@@ -61,6 +62,47 @@ def _fmt_value(v) -> str:
     if isinstance(v, dict):
         return "/".join(f"{k}{list(x)}" for k, x in v.items()).replace(" ", "")
     return str(v).replace(" ", "")
+
+
+def effort_rows(ctx: ReportContext, rows: list[dict]) -> list[dict]:
+    """The search effort each variant got (issue 13: the joint-control baselines get the IK variants'
+    effort): per search (one variant: PPO-IK, TD3-IK, PPO or TD3 with joint control), over every experiment
+    that ran its trials, the complete trials, the distinct settings, the env steps and hours they took,
+    and how far the best got."""
+    out = []
+    for name in dict.fromkeys(r["search"] for r in rows):
+        done = [r for r in rows if r["search"] == name and r["state"] == "complete"]
+        if not done:
+            continue
+        best = min(done, key=lambda r: tuple(-(x if x == x else -1.0) for x in (r["success_last"], r["lifted_last"], r["return_last"])))
+        out.append({
+            "search": name,
+            "variant": ((ctx.cfg.get("searches") or {}).get(name) or {}).get("description", name),
+            "experiments": " ".join(sorted({r["experiment"] for r in done})),
+            "trials": len(done),
+            "settings": len({r["trial"] for r in done}),
+            "env_steps": int(sum(r["moves"] for r in done)),
+            "hours": float(sum(r["hours"] for r in done)),
+            "ever_lifted": sum(r["lifted_best"] > 0 for r in done),
+            "ever_succeeded": sum(r["success_best"] > 0 for r in done),
+            "solved": sum(r["success_last"] >= common.SOLVED for r in done),
+            "best_trial": best["trial"],
+            "best_success_last": best["success_last"],
+            "best_lifted_last": best["lifted_last"],
+        })
+    return out
+
+
+def _effort_markdown(effort: list[dict]) -> list[str]:
+    header = ["search", "variant", "complete trials", "settings", "env steps", "hours", "ever lifted the cube",
+              "ever succeeded", f"success (last 3) ≥ {common.SOLVED}", "best trial (success / cube lifted, last 3)"]
+    md = ["**Search effort per variant** (complete trials over every experiment that ran the search's settings; "
+          "hours are the trials' own wall-clock time, one core each; `tables/search_effort.csv`):", "",
+          "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    md += [f"| `{e['search']}` | {e['variant']} | {e['trials']} | {e['settings']} | {e['env_steps']:,} | {e['hours']:.1f} | "
+           f"{e['ever_lifted']} | {e['ever_succeeded']} | {e['solved']} | `{e['best_trial']}` "
+           f"({common.fmt(e['best_success_last'])} / {common.fmt(e['best_lifted_last'])}) |" for e in effort]
+    return md + [""]
 
 
 def build(ctx: ReportContext) -> Artefact:
@@ -97,7 +139,7 @@ def build(ctx: ReportContext) -> Artefact:
         spec = (ctx.cfg.get("searches") or {}).get(name, {})
         planned = len(resolve_jobs(ctx.cfg, exp, ctx.profile))
         done = sum(r["state"] == "complete" for r in rows)
-        keys = [k for k in rows[0] if k not in ("experiment", "trial", "env", "index", "state", "moves", "hours", *OUTCOMES)]
+        keys = [k for k in rows[0] if k not in ("experiment", "search", "trial", "env", "index", "state", "moves", "hours", *OUTCOMES)]
         several = len({r["env"] for r in rows}) > 1 or len(ctx.cfg["experiments"][exp].get("envs", [])) > 1
         label = (lambda r: f"{r['trial']} ({_env_label(ctx, r['env'])})") if several else (lambda r: r["trial"])  # noqa: E731
         header = ["rank", "trial", "success (last 3)", "best success", "cube lifted (last 3)", "cube ever lifted",
@@ -138,6 +180,10 @@ def build(ctx: ReportContext) -> Artefact:
     table = ctx.tables_dir / "search.csv"
     write_csv_atomic(table, all_rows)
     files.append(table)
+    effort = effort_rows(ctx, all_rows)
+    effort_csv = ctx.tables_dir / "search_effort.csv"
+    write_csv_atomic(effort_csv, effort)
+    files.append(effort_csv)
     status = "generated" if all(r["state"] == "complete" for r in all_rows) else "partial"
     md.insert(0, "Random search (`searches:` in `config.yaml`, `harness/search.py`) on seed 100, which no reported run "
                  "uses; a trial's outcome is the mean of its last 3 evaluations (\"cube ever lifted\": the largest share of "
@@ -147,6 +193,7 @@ def build(ctx: ReportContext) -> Artefact:
                  "reward weights, so returns compare a trial's curve with itself, not trials with each other: where no "
                  "trial succeeds or lifts the cube, the ranking by return is a weak one. The figure: success rate "
                  "(top) and return (bottom) of every trial, the best in red.\n")
+    md[1:1] = _effort_markdown(effort)
     best_all = max(all_rows, key=lambda r: (r["success_last"], r["lifted_last"]))
     return Artefact(ID, TITLE, status, files=files, budget=f"{len(all_rows)} trials, seed 100",
                     ours=f"best success (last 3): {common.fmt(best_all['success_last'])} ({best_all['trial']}, "
