@@ -10,7 +10,7 @@ from reproductions.ch4 import common as C  # noqa: E402
 from tests.conftest import ROOT, harness_cmd
 from tests.figure_checks import assert_figure  # noqa: E402
 
-IDS = ("Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", "Terminations", "Smoothness")
+IDS = ("Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", "Terminations", "Smoothness", "Narrowness")
 
 
 def _run(experiment, seed, points, **const):
@@ -173,16 +173,19 @@ def test_profiles_are_sized_and_estimated():
             assert set(exp["profiles"]) == {"smoke", "medium"}, name
             assert {j.seed for p in exp["profiles"] for j in resolve_jobs(cfg, name, p)} == {100}, name
             continue
+        if exp.get("kind") == "task":  # the narrowness check: episodes, not steps
+            assert len(resolve_jobs(cfg, name, "quick")) == len(exp["envs"]), name
+            continue
         quick, full = (resolve_jobs(cfg, name, p)[0].config for p in ("quick", "full"))
         assert full["total_timesteps"] > quick["total_timesteps"], name
         # the first and the last WINDOW evaluations (terminations: what was learnt) must not overlap
         assert quick["total_timesteps"] // quick["eval_freq"] >= 2 * C.WINDOW, name
         assert len(resolve_jobs(cfg, name, "full")) >= len(resolve_jobs(cfg, name, "quick")) >= 3, name
     wall, cpu, per_job = throughput.estimate("quick", workers=2)
-    assert len(per_job) == 15 and cpu >= wall
+    assert len(per_job) == 15 + 2 and cpu >= wall  # the RL jobs and the two narrowness checks
     assert 1.0 <= wall / 3600.0 <= 2.5, f"quick profile estimated at {wall / 3600:.2f} h on 2 workers"
     # the variants compared at equal wall-clock time get about the same time per run
-    secs = {label.split("/")[1].split()[0]: s for label, s in per_job}
+    secs = {label.split("/")[1].split()[0]: s for label, s in per_job if "narrowness" not in label}
     for joint, ik in (*C.FIGURE_PAIRS.values(), C.REWARD_PAIR):
         assert 0.7 <= secs[ik] / secs[joint] <= 1.4, (joint, ik, secs)
 
@@ -216,9 +219,9 @@ def test_reproduce_ch4_smoke(tmp_path):
     for fid in IDS:
         assert f"| {fid} |" in report, fid
         assert statuses[fid] in ("generated", "partial"), (fid, statuses)
-    for stem in ("fig_2_1", "fig_4_1", "fig_4_2", "fig_4_3", "fig_4_4", "terminations", "smoothness"):
+    for stem in ("fig_2_1", "fig_4_1", "fig_4_2", "fig_4_3", "fig_4_4", "terminations", "smoothness", "narrowness"):
         assert_figure(out, stem, report)
-    for table in ("terminations.csv", "smoothness.csv", "fig_4_3_at_T.csv", "fig_4_4_at_T.csv"):
+    for table in ("terminations.csv", "smoothness.csv", "fig_4_3_at_T.csv", "fig_4_4_at_T.csv", "narrowness.csv"):
         assert (out / "tables" / table).exists(), table
     # the termination causes and smoothness reached the curves
     curve = next((out / "ppo_ik").glob("*/curve.csv")).read_text().splitlines()[0]
@@ -288,6 +291,37 @@ def test_search_effort_sums_each_search_over_its_experiments(tmp_path):
     assert effort["ppo_joint"]["trials"] == 1 and effort["ppo_joint"]["variant"] == cfg["searches"]["ppo_joint"]["description"]
     md = "\n".join(search._effort_markdown(list(effort.values())))
     assert "| `ppo_ik` |" in md and "| 2 | 1 | 8,000 | 0.8 |" in md
+
+
+def test_wilson_interval_matches_scipy():
+    from scipy.stats import binomtest
+
+    from reproductions.ch4 import narrowness
+
+    for k, n in ((0, 50), (1, 50), (25, 50), (49, 50), (50, 50), (3, 7)):
+        ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+        assert narrowness.wilson(k, n) == pytest.approx((ci.low, ci.high), abs=1e-9), (k, n)
+
+
+def test_narrowness_levels_and_the_ik_searches_exploration(tmp_path):
+    """The level table reads each env's rows, shares of terminations and intervals; the exploration bars
+    are the RL-IK searches' ranges only (a joint-control action is another space)."""
+    from harness.config import load_chapter
+    from reproductions.ch4 import narrowness
+
+    cfg = load_chapter("ch4")
+    cur = pd.DataFrame([
+        {"env": "A", "noise": 0.0, "episodes": 50, "success_rate": 1.0, "lift_rate": 1.0, "termination=success": 50},
+        {"env": "A", "noise": 0.1, "episodes": 50, "success_rate": 0.1, "lift_rate": 0.2, "termination=success": 5,
+         "termination=collision": 45}])
+    levels = narrowness.level_rows(cur)
+    assert list(levels["noise"]) == [0.0, 0.1]
+    assert list(levels["termination=collision"]) == [0.0, 0.9] and list(levels["termination=success"]) == [1.0, 0.1]
+    assert levels.loc[1, "success_lo"] < 0.1 < levels.loc[1, "success_hi"]
+    scales = {(s["search"], s["what"]): (s["lo"], s["hi"]) for s in narrowness.exploration_scales(cfg)}
+    assert set(scales) == {("ppo_ik", "initial policy std"), ("td3_ik", "action noise σ")}
+    lo, hi = cfg["searches"]["ppo_ik"]["space"]["hyperparams.policy_kwargs.log_std_init"]["uniform"]
+    assert scales[("ppo_ik", "initial policy std")] == pytest.approx((math.exp(lo), math.exp(hi)))
 
 
 def test_rollout_names_what_a_directory_lacks(tmp_path, capsys):

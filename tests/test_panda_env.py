@@ -224,6 +224,31 @@ def test_check_scripted_with_action_noise(capsys):
     assert "--noise must be a finite number >= 0, got nan" in capsys.readouterr().err
 
 
+def test_noise_sweep_task_logs_one_row_a_level_on_shared_draws(tmp_path):
+    """The harness task behind chapter 4's narrowness: one row per level, each the same as run() with the
+    job's seed on the env entry's settings (so levels share their episodes), and bad params named."""
+    from types import SimpleNamespace
+
+    from envs.panda import check_scripted
+    from harness.records import Record
+    from harness.task import TaskContext
+
+    job = SimpleNamespace(seed=2, config={"params": {"noise": [0.0, 0.3], "episodes": 2},
+                                          "dataset": {"reward": "shaped", "start_region": 0.0}})
+    ctx = TaskContext(job, Record(tmp_path), None)
+    metrics = check_scripted.noise_sweep(ctx)
+    assert metrics == {"levels": 2, "episodes_per_level": 2, "start_region": 0.0}
+    assert [r["noise"] for r in ctx.rows] == [0.0, 0.3]
+    again = check_scripted.run(2, seed=2000, reward="shaped", noise=0.3, start_region=0.0)
+    assert ctx.rows[1]["success_rate"] == again["success_rate"] and ctx.rows[1]["mean_return"] == again["mean_return"]
+    assert ctx.rows[0]["success_rate"] == 1.0 and ctx.rows[0]["termination=success"] == 2
+    for params, what in (({"noise": [], "episodes": 2}, "params.noise must be a non-empty list"),
+                         ({"noise": [0.1], "episodes": 0}, "params.episodes must be a positive integer")):
+        with pytest.raises(ValueError, match=what):
+            check_scripted.noise_sweep(TaskContext(SimpleNamespace(seed=0, config={"params": params, "dataset": {}}),
+                                                   Record(tmp_path), None))
+
+
 def test_grasp_misalignment_against_an_independent_computation():
     from scipy.spatial.transform import Rotation
 

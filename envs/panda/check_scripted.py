@@ -12,6 +12,10 @@ actions' range is [-1, 1]) to every move of the scripted policy, drawn from a
 generator seeded with ``seed``: how far from the solution a policy may wander
 and still solve the task, i.e. how narrow the task is for an exploring agent
 (the exit status then only reports errors).
+
+:func:`noise_sweep` is the same check as a harness task (chapter 4's ``narrowness`` experiment): the
+success and lift rates over a list of noise levels, one curve row per level, on the env settings of
+the experiment's env entry.
 """
 
 from __future__ import annotations
@@ -27,10 +31,15 @@ import numpy as np
 from .pick_place import PandaPickPlaceWallIKEnv, scripted_ik_policy
 
 
-def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0, start_region: float = 1.0) -> dict:
+def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0, start_region: float = 1.0,
+        **env_kwargs) -> dict:
+    """The scripted policy over ``episodes`` episodes (episode k reset with seed ``seed + k``), with
+    Gaussian noise of std ``noise`` on every action from a generator seeded with ``seed``: the same
+    seed gives the same draws at every noise level, scaled. ``env_kwargs`` go to the env (e.g. the
+    shaped reward's weights)."""
     if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not math.isfinite(noise) or noise < 0:
         raise ValueError(f"noise must be a finite number >= 0 (a standard deviation in action units), got {noise!r}")
-    env = PandaPickPlaceWallIKEnv(reward=reward, start_region=start_region)
+    env = PandaPickPlaceWallIKEnv(reward=reward, start_region=start_region, **env_kwargs)
     rng = np.random.default_rng(seed)
     causes = collections.Counter()
     returns = []
@@ -61,6 +70,27 @@ def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0,
         "mean_return": sum(returns) / episodes,
         "seconds": time.perf_counter() - t0,
     }
+
+
+def noise_sweep(ctx) -> dict:
+    """Harness task: :func:`run` at every level of ``params.noise`` (a list of stds >= 0) with
+    ``params.episodes`` episodes each, on the env settings of the job's env entry (``ctx.dataset``).
+    Every level uses the job's seed, so the levels share their episodes' starts and noise draws.
+    One curve row per level: the success and lift rates, the mean return and the count of each
+    termination cause."""
+    levels, episodes = ctx.params.get("noise"), ctx.params.get("episodes")
+    if not isinstance(levels, list) or not levels:
+        raise ValueError(f"params.noise must be a non-empty list of stds >= 0 (action units), got {levels!r}")
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"params.episodes must be a positive integer, got {episodes!r}")
+    seed = 1000 * ctx.seed
+    for i, s in enumerate(levels):
+        res = run(episodes, seed=seed, noise=s, **ctx.dataset)
+        ctx.log_row({"noise": float(s), "episodes": episodes, "success_rate": res["success_rate"],
+                     "lift_rate": res["lift_rate"], "mean_return": res["mean_return"],
+                     **{f"termination={k}": v for k, v in sorted(res["terminations"].items())}})
+        ctx.progress(i + 1, len(levels))
+    return {"levels": len(levels), "episodes_per_level": episodes, "start_region": float(ctx.dataset.get("start_region", 1.0))}
 
 
 def main(argv=None) -> int:

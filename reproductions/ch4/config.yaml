@@ -123,6 +123,16 @@ algorithms:
       PandaPickPlaceWallIK-shaped-fixed-v0: {learning_starts: 250}
       PandaPickPlaceWallIK-shaped-fixed-overwall-v0: {learning_starts: 250}
       PandaPickPlaceWallIK-naive-v0: {learning_starts: 250}
+  # Not a learner: the scripted 8-move solution with Gaussian noise on every action (a harness task)
+  scripted_noise:
+    entry: envs.panda.check_scripted:noise_sweep
+    label: scripted solution with action noise
+    source: >-
+      Not in the thesis: envs.panda.check_scripted's policy (the solution the IK action space allows) with
+      noise of std S on every move, for how far an exploring policy may wander from the solution and still
+      solve the task. The levels span the searches' exploration: PPO-IK's initial std exp(log_std_init) in
+      0.05-0.37, TD3-IK's action noise in 0.02-0.30.
+    params: {noise: [0.0, 0.01, 0.02, 0.03, 0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.4], episodes: 50}
 
 # ---------------------------------------------------------------------------------------------------
 # Searches for settings that learn (issue 13), on seed 100 (never a reported seed): random search
@@ -348,6 +358,17 @@ experiments:
       smoke: {<<: *smoke_ik, hyperparams: {ppo: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
       quick: {<<: *quick, total_timesteps: 5120, eval_freq: 512, checkpoint_freq: 1024, estimated_steps_per_s: {ppo: 6.5}}
       full: {<<: *full, total_timesteps: 51200, eval_freq: 2560, checkpoint_freq: 5120, estimated_steps_per_s: {ppo: 7}}
+  narrowness:
+    kind: task
+    description: "How narrow the task is: the scripted solution's success and lift rates under Gaussian action noise, fixed and random start"
+    algorithms: [scripted_noise]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0, PandaPickPlaceWallIK-shaped-v0]
+    thesis_ids: ["Fig 4.3", "Fig 4.4"]
+    profiles:
+      smoke: {seeds: 1, params: {scripted_noise: {noise: [0.0, 0.2], episodes: 2}}, estimated_seconds: 3}
+      quick: {seeds: 1, estimated_seconds: 200}
+      medium: {seeds: 1, estimated_seconds: 200}
+      full: {seeds: 1, params: {scripted_noise: {episodes: 200}}, estimated_seconds: 800}
   search_ppo_ik:
     kind: rl
     description: "Issue 13's search: 30 random PPO-IK settings (hyperparameters and the shaped reward's weights) on seed 100, 6144 moves each"

@@ -86,6 +86,9 @@ def estimate(profile: str, workers: int = 2) -> tuple[float, float, list[tuple[s
             continue
         rates = budget.get("estimated_steps_per_s") or {}
         for job in resolve_jobs(cfg, name, profile):
+            if job.kind == "task":  # not a learner (the narrowness check): the profile's estimate in seconds
+                per_job.append((job.label, JOB_OVERHEAD_S + float(job.config.get("estimated_seconds") or 60.0)))
+                continue
             sps = rates.get(job.algorithm)
             if sps is None:
                 raise HarnessError(f"{name}.{profile} has no estimated_steps_per_s for {job.algorithm!r}")
