@@ -322,6 +322,16 @@ def test_narrowness_levels_and_the_ik_searches_exploration(tmp_path):
     assert set(scales) == {("ppo_ik", "initial policy std"), ("td3_ik", "action noise σ")}
     lo, hi = cfg["searches"]["ppo_ik"]["space"]["hyperparams.policy_kwargs.log_std_init"]["uniform"]
     assert scales[("ppo_ik", "initial policy std")] == pytest.approx((math.exp(lo), math.exp(hi)))
+    # a trial's exploration read against the solution's success on the same start, interpolated between levels
+    assert narrowness.success_at(levels, "A", 0.05) == pytest.approx(0.55)
+    assert math.isnan(narrowness.success_at(levels, "A", 0.2)) and math.isnan(narrowness.success_at(levels, "B", 0.05))
+    assert narrowness.exploration_of({"policy_kwargs.log_std_init": -1.0}) == ("initial policy std", pytest.approx(math.exp(-1.0)))
+    assert narrowness.exploration_of({"action_noise.sigma": 0.1}) == ("action noise σ", 0.1)
+    assert narrowness.exploration_of({"learning_rate": 1e-3}) is None
+    fixed, rand = cfg["experiments"]["narrowness"]["envs"]
+    assert narrowness.matching_env(cfg, "PandaPickPlaceWallIK-shaped-fixed-forfeit-v0") == fixed
+    assert narrowness.matching_env(cfg, "PandaPickPlaceWallIK-shaped-v0") == rand
+    assert narrowness.is_ik_env(cfg, rand) and not narrowness.is_ik_env(cfg, "PandaPickPlaceWall-shaped-v0")
 
 
 def test_rollout_names_what_a_directory_lacks(tmp_path, capsys):

@@ -42,6 +42,11 @@ def wilson(successes: float, n: int, z: float = Z95) -> tuple[float, float]:
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
+def is_ik_env(cfg: dict, env_id: str) -> bool:
+    """Whether ``env_id`` is an RL-IK env (one action = one planned TCP pose), whose action units these are."""
+    return str((cfg["envs"].get(env_id) or {}).get("entry_point", "")).endswith(":PandaPickPlaceWallIKEnv")
+
+
 def _is_ik_search(cfg: dict, name: str) -> bool:
     """Whether every experiment that runs search ``name``'s trials runs them on the RL-IK env (the noise
     of this artefact is in the IK env's action units; a joint-control action is another space)."""
@@ -50,8 +55,7 @@ def _is_ik_search(cfg: dict, name: str) -> bool:
         algos = exp.get("algorithms", [])
         if any(a == name or ((cfg["algorithms"].get(a) or {}).get("search") or {}).get("name") == name for a in algos):
             envs += exp.get("envs", [])
-    return bool(envs) and all(str((cfg["envs"].get(e) or {}).get("entry_point", "")).endswith(":PandaPickPlaceWallIKEnv")
-                              for e in envs)
+    return bool(envs) and all(is_ik_env(cfg, e) for e in envs)
 
 
 def exploration_scales(cfg: dict) -> list[dict]:
@@ -89,15 +93,47 @@ def level_rows(cur: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows).sort_values(["env", "noise"]).reset_index(drop=True)
 
 
-def build(ctx: ReportContext) -> Artefact:
+def exploration_of(row: dict) -> tuple[str, float] | None:
+    """A search trial's exploration scale in action units, from its drawn values (a :func:`search.trial_rows`
+    row): PPO's initial policy std exp(log_std_init), or TD3's action noise σ; None if it drew neither."""
+    if row.get("policy_kwargs.log_std_init") is not None:
+        return "initial policy std", math.exp(float(row["policy_kwargs.log_std_init"]))
+    if row.get("action_noise.sigma") is not None:
+        return "action noise σ", float(row["action_noise.sigma"])
+    return None
+
+
+def success_at(levels: pd.DataFrame, env: str, noise: float) -> float:
+    """The scripted solution's success rate on ``env`` at noise std ``noise``, interpolated linearly between
+    the measured levels (NaN outside them or without records of ``env``)."""
+    d = levels[levels["env"] == env].sort_values("noise")
+    if d.empty or not d["noise"].min() <= noise <= d["noise"].max():
+        return float("nan")
+    return float(np.interp(noise, d["noise"], d["success_rate"]))
+
+
+def matching_env(cfg: dict, env_id: str) -> str | None:
+    """The narrowness env with the same start reading as ``env_id`` (fixed or drawn from the region)."""
+    fixed = lambda e: float(((cfg["envs"].get(e) or {}).get("kwargs") or {}).get("start_region", 1.0)) == 0.0  # noqa: E731
+    for e in cfg["experiments"].get(EXPERIMENT, {}).get("envs", []):
+        if fixed(e) == fixed(env_id):
+            return e
+    return None
+
+
+def load_levels(ctx: ReportContext) -> pd.DataFrame:
     cur = load_curves(ctx.results_root, ctx.profile, ctx.chapter, EXPERIMENT, complete_only=True)
-    if cur.empty or "noise" not in cur:
+    return pd.DataFrame() if cur.empty or "noise" not in cur else level_rows(cur)
+
+
+def build(ctx: ReportContext) -> Artefact:
+    levels = load_levels(ctx)
+    if levels.empty:
         return Artefact(ID, TITLE, "not run",
                         markdown=f"No records of `{EXPERIMENT}` at this profile "
                                  f"(`python -m harness run ch4/{EXPERIMENT} --profile {ctx.profile}`).")
     import matplotlib.pyplot as plt
 
-    levels = level_rows(cur)
     envs = [e for e in ctx.cfg["experiments"][EXPERIMENT]["envs"] if e in set(levels["env"])]
     scales = exploration_scales(ctx.cfg)
     plotting.style()

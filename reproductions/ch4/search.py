@@ -17,7 +17,7 @@ from harness import plotting
 from harness.config import resolve_jobs
 from harness.records import write_csv_atomic
 from harness.report import Artefact, ReportContext
-from reproductions.ch4 import common
+from reproductions.ch4 import common, narrowness
 
 ID = "Search"
 TITLE = "Searches for settings that learn: every trial, ranked (not in the thesis)"
@@ -93,6 +93,19 @@ def effort_rows(ctx: ReportContext, rows: list[dict]) -> list[dict]:
     return out
 
 
+def _exploration_note(ctx: ReportContext, levels: pd.DataFrame, best: dict) -> str:
+    """How the best RL-IK trial explores, beside the scripted solution's success under that much noise."""
+    scale = narrowness.exploration_of(best)
+    env = narrowness.matching_env(ctx.cfg, best["env"]) if narrowness.is_ik_env(ctx.cfg, best["env"]) else None
+    if scale is None or env is None or levels.empty:
+        return ""
+    p = narrowness.success_at(levels, env, scale[1])
+    if p != p:
+        return ""
+    return (f" The best trial explores with {scale[0]} {scale[1]:.2f} (action units); the scripted solution with that "
+            f"much noise on every move succeeds in {p:.0%} of episodes on the same start (Narrowness).")
+
+
 def _effort_markdown(effort: list[dict]) -> list[str]:
     header = ["search", "variant", "complete trials", "settings", "env steps", "hours", "ever lifted the cube",
               "ever succeeded", f"success (last 3) ≥ {common.SOLVED}", "best trial (success / cube lifted, last 3)"]
@@ -117,6 +130,7 @@ def build(ctx: ReportContext) -> Artefact:
 
     plotting.style()
     md, files, all_rows = [], [], []
+    levels = narrowness.load_levels(ctx)  # the scripted solution under action noise, if its records exist
     # success on top (what the claim is about); the return below shows how far trials got where none succeeds
     # one column per search, at most four to a row; each search has its success panel above its return panel
     ncols = min(4, len(present))
@@ -157,7 +171,8 @@ def build(ctx: ReportContext) -> Artefact:
                f"of at least {common.SOLVED}: {len(solved)}. Best: `{label(best)}` (success {common.fmt(best['success_last'])}, "
                f"cube lifted {common.fmt(best['lifted_last'])}, return {common.fmt(best['return_last'])}). "
                f"Trials whose policy lifted the cube in any evaluation: {sum(r['lifted_best'] > 0 for r in rows)}; "
-               f"trials whose last evaluations end in a crash more often than not: {sum(r['crash_last'] > 0.5 for r in rows)}.", "",
+               f"trials whose last evaluations end in a crash more often than not: {sum(r['crash_last'] > 0.5 for r in rows)}."
+               f"{_exploration_note(ctx, levels, best)}", "",
                "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         md += ["| " + " | ".join(c for c in r) + " |" for r in body] + [""]
         sub = cur[cur["experiment"] == exp]
