@@ -367,7 +367,7 @@ experiments:
         <<: *smoke
         hyperparams: {sac_cdsac_code: {learning_starts: 200}}
       quick:
-        seeds: 2
+        seeds: 3
         total_timesteps: 50000
         eval_freq: 2500
         n_eval_episodes: 5
