@@ -293,6 +293,29 @@ def test_search_effort_sums_each_search_over_its_experiments(tmp_path):
     assert "| `ppo_ik` |" in md and "| 2 | 1 | 8,000 | 0.8 |" in md
 
 
+def test_search_why_counts_the_lifts_the_cheap_crashes_and_the_narrowness(tmp_path):
+    from harness.config import load_chapter
+    from harness.report import ReportContext
+    from reproductions.ch4 import search
+
+    cfg = load_chapter("ch4")
+    ctx = ReportContext("ch4", "medium", tmp_path, cfg, {}, tmp_path)
+    base = {"experiment": "e", "env": "PandaPickPlaceWallIK-shaped-fixed-overwall-v0", "state": "complete",
+            "success_last": 0.0, "success_best": 0.0}
+    rows = [{**base, "trial": "a", "lifted_best": 1.0, "crash_last": 1.0},   # lifts, crashes, crash cheap
+            {**base, "trial": "b", "lifted_best": 1.0, "crash_last": 0.9},   # lifts, crashes, crash dear
+            {**base, "trial": "c", "lifted_best": 0.5, "crash_last": 0.0},   # lifts, no crash
+            {**base, "trial": "d", "lifted_best": 0.0, "crash_last": 1.0}]   # never lifts
+    weights = {("e", "a", base["env"]): {"collision_early": 1.0, "grip_bonus": 3.0, "grasp_bonus": 7.0},
+               ("e", "b", base["env"]): {"collision_early": 12.0, "grip_bonus": 0.0, "grasp_bonus": 2.0}}
+    levels = pd.DataFrame([{"env": base["env"], "noise": s, "success_rate": p} for s, p in ((0.0, 1.0), (0.05, 0.6), (0.07, 0.3))])
+    text = search._why_markdown(ctx, rows, levels, weights)[0]
+    assert "0 of 4 ever succeed" in text and "3 of 4 lift the cube" in text and "2 of those 3 end" in text
+    assert "for 1 of these 2 the crash costs less" in text and "from noise 0.07 (fixed start)" in text
+    # a trial that solves the task: nothing to explain
+    assert search._why_markdown(ctx, [{**rows[0], "success_last": 0.6}], levels, weights) == []
+
+
 def test_wilson_interval_matches_scipy():
     from scipy.stats import binomtest
 

@@ -112,11 +112,15 @@ def success_at(levels: pd.DataFrame, env: str, noise: float) -> float:
     return float(np.interp(noise, d["noise"], d["success_rate"]))
 
 
+def is_fixed_start(cfg: dict, env_id: str) -> bool:
+    """Whether ``env_id``'s cube starts at the same place every episode (``start_region: 0``)."""
+    return float(((cfg["envs"].get(env_id) or {}).get("kwargs") or {}).get("start_region", 1.0)) == 0.0
+
+
 def matching_env(cfg: dict, env_id: str) -> str | None:
     """The narrowness env with the same start reading as ``env_id`` (fixed or drawn from the region)."""
-    fixed = lambda e: float(((cfg["envs"].get(e) or {}).get("kwargs") or {}).get("start_region", 1.0)) == 0.0  # noqa: E731
     for e in cfg["experiments"].get(EXPERIMENT, {}).get("envs", []):
-        if fixed(e) == fixed(env_id):
+        if is_fixed_start(cfg, e) == is_fixed_start(cfg, env_id):
             return e
     return None
 

@@ -11,6 +11,8 @@ reported seed, so picking its best trial biases no reported number.
 
 from __future__ import annotations
 
+from dataclasses import asdict
+
 import pandas as pd
 
 from harness import plotting
@@ -106,6 +108,50 @@ def _exploration_note(ctx: ReportContext, levels: pd.DataFrame, best: dict) -> s
             f"much noise on every move succeeds in {p:.0%} of episodes on the same start (Narrowness).")
 
 
+def _weights(env_kwargs: dict) -> dict:
+    """The shaped reward's weights of an env's kwargs, the defaults filled in."""
+    from envs.panda.reward import ShapedReward
+
+    return asdict(ShapedReward(**(env_kwargs.get("shaped") or {})))
+
+
+def _why_markdown(ctx: ReportContext, rows: list[dict], levels: pd.DataFrame,
+                  weights: dict[tuple[str, str, str], dict]) -> list[str]:
+    """What the records say about why trials fail, where none succeeds: how far the cube got, how the trials
+    that lifted it ended, and how narrow the solution is against the exploration searched."""
+    done = [r for r in rows if r["state"] == "complete"]
+    if not done or any(r["success_last"] >= common.SOLVED for r in done):
+        return []
+    lifted = [r for r in done if r["lifted_best"] > 0]
+    crashed = [r for r in lifted if r["crash_last"] > 0.5]
+    # a crash costs at most collision_early; the grip and grasp bonuses are paid once and never taken back
+    w = [weights.get((r["experiment"], r["trial"], r["env"])) for r in crashed]
+    cheap = [x for x in w if x and x["collision_early"] < x["grip_bonus"] + x["grasp_bonus"]]
+    parts = [f"no complete trial of any search reaches a last-window success rate of {common.SOLVED} "
+             f"({sum(r['success_best'] > 0 for r in done)} of {len(done)} ever succeed in an evaluation)",
+             f"{len(lifted)} of {len(done)} lift the cube in some evaluation, and {len(crashed)} of those {len(lifted)} end "
+             "their last evaluations in a crash more often than not"
+             + (f"; for {len(cheap)} of these {len(crashed)} the crash costs less than the one-off grip and grasp bonuses it "
+                "follows (collision_early < grip_bonus + grasp_bonus; the bonuses are never taken back), so grabbing the "
+                "bonuses and crashing pays more than never touching the cube" if crashed else "")]
+    if not levels.empty:
+        starts = []
+        for env in dict.fromkeys(levels["env"]):
+            d = levels[levels["env"] == env].sort_values("noise")
+            below = d[d["success_rate"] < common.SOLVED]
+            if not below.empty:
+                label = "fixed start" if narrowness.is_fixed_start(ctx.cfg, env) else "random start"
+                starts.append(f"{below['noise'].iloc[0]:g} ({label})")
+        scales = narrowness.exploration_scales(ctx.cfg)
+        if starts and scales:
+            parts.append("the solution's basin is narrow: with Gaussian noise on every move the scripted solution succeeds "
+                         f"in less than half its episodes from noise {' and '.join(starts)} on, while the RL-IK searches "
+                         "explored at " + ", ".join(f"{s['lo']:.2f}-{s['hi']:.2f} ({s['search']}, {s['what']})" for s in scales)
+                         + " (Narrowness): exploring that widely, a policy succeeds too rarely by chance to learn from it, "
+                           "and one exploring less must first find the grasp with that little noise")
+    return ["**Why no trial solves the task, from these records:** " + "; ".join(parts) + ".", ""]
+
+
 def _effort_markdown(effort: list[dict]) -> list[str]:
     header = ["search", "variant", "complete trials", "settings", "env steps", "hours", "ever lifted the cube",
               "ever succeeded", f"success (last 3) ≥ {common.SOLVED}", "best trial (success / cube lifted, last 3)"]
@@ -131,6 +177,7 @@ def build(ctx: ReportContext) -> Artefact:
     plotting.style()
     md, files, all_rows = [], [], []
     levels = narrowness.load_levels(ctx)  # the scripted solution under action noise, if its records exist
+    weights: dict[tuple[str, str, str], dict] = {}
     # success on top (what the claim is about); the return below shows how far trials got where none succeeds
     # one column per search, at most four to a row; each search has its success panel above its return panel
     ncols = min(4, len(present))
@@ -151,7 +198,10 @@ def build(ctx: ReportContext) -> Artefact:
         # may run the same trials elsewhere (search_ppo_ik_forfeit: ppo_ik's on the fixed start with the forfeit)
         name = ((ctx.cfg["algorithms"].get(rows[0]["trial"]) or {}).get("search") or {}).get("name", exp[len(PREFIX):])
         spec = (ctx.cfg.get("searches") or {}).get(name, {})
-        planned = len(resolve_jobs(ctx.cfg, exp, ctx.profile))
+        jobs = resolve_jobs(ctx.cfg, exp, ctx.profile)
+        planned = len(jobs)
+        for j in jobs:  # the reward weights each trial ran under (its env's, with the trial's merged in)
+            weights[(exp, j.algorithm, j.env)] = _weights(j.config.get("env_kwargs") or {})
         done = sum(r["state"] == "complete" for r in rows)
         keys = [k for k in rows[0] if k not in ("experiment", "search", "trial", "env", "index", "state", "moves", "hours", *OUTCOMES)]
         several = len({r["env"] for r in rows}) > 1 or len(ctx.cfg["experiments"][exp].get("envs", [])) > 1
@@ -208,7 +258,7 @@ def build(ctx: ReportContext) -> Artefact:
                  "reward weights, so returns compare a trial's curve with itself, not trials with each other: where no "
                  "trial succeeds or lifts the cube, the ranking by return is a weak one. The figure: success rate "
                  "(top) and return (bottom) of every trial, the best in red.\n")
-    md[1:1] = _effort_markdown(effort)
+    md[1:1] = _effort_markdown(effort) + _why_markdown(ctx, all_rows, levels, weights)
     best_all = max(all_rows, key=lambda r: (r["success_last"], r["lifted_last"]))
     return Artefact(ID, TITLE, status, files=files, budget=f"{len(all_rows)} trials, seed 100",
                     ours=f"best success (last 3): {common.fmt(best_all['success_last'])} ({best_all['trial']}, "
