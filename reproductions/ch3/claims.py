@@ -118,7 +118,7 @@ def hopper_measures(ctx: ReportContext) -> tuple[dict[str, V.Effect], dict[str, 
         b = {seed: ls.steps_to_level(s[s <= budget], r[s <= budget], level, censor) for seed, (s, r) in sac.items()}
         # SAC's steps minus C-DSAC's: positive when C-DSAC gets there first
         effects[key] = V.difference({k: v[0] for k, v in b.items()}, {k: v[0] for k, v in a.items()}, name, digits=0)
-        notes[key] = (f"level {level:.0f}; never reached within {T} steps (counted as {steps_label(int(censor))}): "
+        notes[key] = (f"level {level:.0f}; runs that never reach it within {T} steps (counted as {steps_label(int(censor))}): "
                       f"C-DSAC {sum(not v[1] for v in a.values())} of {len(a)}, SAC {sum(not v[1] for v in b.values())} of {len(b)}")
 
     sac_finals = [(s[s <= budget], r[s <= budget]) for s, r in sac.values()]
