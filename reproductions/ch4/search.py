@@ -50,8 +50,12 @@ def trial_rows(ctx: ReportContext, cur: pd.DataFrame, experiment: str) -> list[d
         for key, value in (spec.get("values") or {}).items():
             row[key.split(".", 1)[1]] = value
         rows.append(row)
-    key = lambda r: tuple(-(x if x == x else -1.0) for x in (r["success_last"], r["lifted_last"], r["return_last"]))  # noqa: E731
-    return sorted(rows, key=key)
+    return sorted(rows, key=rank_key)
+
+
+def rank_key(row: dict) -> tuple[float, ...]:
+    """Trials rank by last-window success, then cube lifted, then return (best first; NaN last)."""
+    return tuple(-(x if x == x else -1.0) for x in (row["success_last"], row["lifted_last"], row["return_last"]))
 
 
 def _env_label(ctx: ReportContext, env_id: str) -> str:
@@ -76,7 +80,7 @@ def effort_rows(ctx: ReportContext, rows: list[dict]) -> list[dict]:
         done = [r for r in rows if r["search"] == name and r["state"] == "complete"]
         if not done:
             continue
-        best = min(done, key=lambda r: tuple(-(x if x == x else -1.0) for x in (r["success_last"], r["lifted_last"], r["return_last"])))
+        best = min(done, key=rank_key)
         out.append({
             "search": name,
             "variant": ((ctx.cfg.get("searches") or {}).get(name) or {}).get("description", name),

@@ -23,7 +23,7 @@ import sys
 import time
 
 from harness.errors import HarnessError, unknown
-from harness.estimate import JOB_OVERHEAD_S, human
+from harness.estimate import JOB_OVERHEAD_S, human, job_seconds
 
 
 def measure(experiment: str, seconds: float, profile: str = "quick", overrides: dict | None = None, seed: int = 0) -> dict:
@@ -87,7 +87,7 @@ def estimate(profile: str, workers: int = 2) -> tuple[float, float, list[tuple[s
         rates = budget.get("estimated_steps_per_s") or {}
         for job in resolve_jobs(cfg, name, profile):
             if job.kind == "task":  # not a learner (the narrowness check): the profile's estimate in seconds
-                per_job.append((job.label, JOB_OVERHEAD_S + float(job.config.get("estimated_seconds") or 60.0)))
+                per_job.append((job.label, job_seconds(job, {})))
                 continue
             sps = rates.get(job.algorithm)
             if sps is None:
