@@ -354,7 +354,7 @@ def test_narrowness_levels_and_the_ik_searches_exploration(tmp_path):
     fixed, rand = cfg["experiments"]["narrowness"]["envs"]
     assert narrowness.matching_env(cfg, "PandaPickPlaceWallIK-shaped-fixed-forfeit-v0") == fixed
     assert narrowness.matching_env(cfg, "PandaPickPlaceWallIK-shaped-v0") == rand
-    assert narrowness.is_ik_env(cfg, rand) and not narrowness.is_ik_env(cfg, "PandaPickPlaceWall-shaped-v0")
+    assert C.is_ik_env(cfg, rand) and not C.is_ik_env(cfg, "PandaPickPlaceWall-shaped-v0")
 
 
 def test_rollout_names_what_a_directory_lacks(tmp_path, capsys):

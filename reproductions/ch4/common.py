@@ -85,9 +85,10 @@ def prepare_curves(cur: pd.DataFrame) -> pd.DataFrame:
     return cur
 
 
-def is_ik(ctx: ReportContext, env_id: str) -> bool:
-    spec = ctx.cfg["envs"].get(env_id) or {}
-    return str(spec.get("entry_point", env_id)).endswith("IKEnv") or "WallIK" in env_id
+def is_ik_env(cfg: dict, env_id: str) -> bool:
+    """Whether ``env_id`` is an RL-IK env (one action = one planned TCP pose, one env step = one move), by
+    its entry point in the chapter's config; an env the config does not declare is not one."""
+    return str((cfg["envs"].get(env_id) or {}).get("entry_point", "")).endswith(":PandaPickPlaceWallIKEnv")
 
 
 def experiment_label(ctx: ReportContext, experiment: str) -> str:
@@ -95,7 +96,7 @@ def experiment_label(ctx: ReportContext, experiment: str) -> str:
     exp = ctx.cfg["experiments"][experiment]
     algo = exp["algorithms"][0]
     env = exp["envs"][0]
-    name = (ctx.cfg["algorithms"][algo] or {}).get("label", algo) + ("-IK" if is_ik(ctx, env) else "")
+    name = (ctx.cfg["algorithms"][algo] or {}).get("label", algo) + ("-IK" if is_ik_env(ctx.cfg, env) else "")
     reward = ((ctx.cfg["envs"].get(env) or {}).get("kwargs") or {}).get("reward")
     return name + (" (naive reward)" if reward == "naive" else "")
 

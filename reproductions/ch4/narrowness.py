@@ -42,11 +42,6 @@ def wilson(successes: float, n: int, z: float = Z95) -> tuple[float, float]:
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
-def is_ik_env(cfg: dict, env_id: str) -> bool:
-    """Whether ``env_id`` is an RL-IK env (one action = one planned TCP pose), whose action units these are."""
-    return str((cfg["envs"].get(env_id) or {}).get("entry_point", "")).endswith(":PandaPickPlaceWallIKEnv")
-
-
 def _is_ik_search(cfg: dict, name: str) -> bool:
     """Whether every experiment that runs search ``name``'s trials runs them on the RL-IK env (the noise
     of this artefact is in the IK env's action units; a joint-control action is another space)."""
@@ -55,7 +50,7 @@ def _is_ik_search(cfg: dict, name: str) -> bool:
         algos = exp.get("algorithms", [])
         if any(a == name or ((cfg["algorithms"].get(a) or {}).get("search") or {}).get("name") == name for a in algos):
             envs += exp.get("envs", [])
-    return bool(envs) and all(is_ik_env(cfg, e) for e in envs)
+    return bool(envs) and all(common.is_ik_env(cfg, e) for e in envs)
 
 
 def exploration_scales(cfg: dict) -> list[dict]:

@@ -102,7 +102,7 @@ def effort_rows(ctx: ReportContext, rows: list[dict]) -> list[dict]:
 def _exploration_note(ctx: ReportContext, levels: pd.DataFrame, best: dict) -> str:
     """How the best RL-IK trial explores, beside the scripted solution's success under that much noise."""
     scale = narrowness.exploration_of(best)
-    env = narrowness.matching_env(ctx.cfg, best["env"]) if narrowness.is_ik_env(ctx.cfg, best["env"]) else None
+    env = narrowness.matching_env(ctx.cfg, best["env"]) if common.is_ik_env(ctx.cfg, best["env"]) else None
     if scale is None or env is None or levels.empty:
         return ""
     p = narrowness.success_at(levels, env, scale[1])
@@ -242,7 +242,7 @@ def build(ctx: ReportContext) -> Artefact:
         ax.set_ylim(-0.05, 1.05)
         ax.set_title(f"{exp}: {len(rows)} trials", fontsize=8)
         ax.legend(loc="upper left", fontsize=7)
-        ik = all("IK" in str(e) for e in ctx.cfg["experiments"][exp].get("envs", []))
+        ik = all(common.is_ik_env(ctx.cfg, e) for e in ctx.cfg["experiments"][exp].get("envs", []))
         ax_ret.set_xlabel("env steps (moves)" if ik else "env steps")
         ax_ret.set_ylabel("evaluation return")
     files += plotting.save(fig, ctx.figures_dir / "search")
