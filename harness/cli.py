@@ -186,6 +186,36 @@ def cmd_run(args) -> int:
     return 1 if unfinished else 0
 
 
+def _incomplete_note(rec: Record, job) -> str:
+    """How far an incomplete job got and whether a process runs it now: its pid, its rate and the time
+    left at that rate, or, when none does, what the next ``harness run`` does with it."""
+    from harness.rl import latest_checkpoint
+
+    progress = rec.progress() or {}
+    step = int(progress.get("step") or 0)
+    task = job.kind == "task"  # a task's progress is a percentage
+    total = 100 if task else int(progress.get("total") or job.config.get("total_timesteps") or 0)
+    done = f"{step} % done" if task else f"step {step}/{total}" + (f" ({100 * step / total:.0f} %)" if total else "")
+    pid = rec.running()
+    if pid is None:
+        latest = None if task else latest_checkpoint(rec)
+        if latest is not None:
+            return f"{done}  not running: the next `harness run` resumes it from its checkpoint at step {latest[1]['step']}"
+        return f"{done}  not running: the next `harness run` starts it again"
+    who = f"running (pid {pid})" if pid else "running"
+    if total and step >= total:
+        return f"{done}  {who}: training done, final evaluation"
+    # This attempt's own rate where the progress file says where it started; the job's mean otherwise.
+    start, seconds = progress.get("resumed_from_step"), progress.get("attempt_wall_time_s")
+    if start is None or not seconds:
+        start, seconds = 0, progress.get("wall_time_s")
+    rate = (step - int(start)) / float(seconds) if seconds else 0.0
+    if rate <= 0:
+        return f"{done}  {who}"
+    speed = "" if task else f"{rate:.0f} steps/s, "
+    return f"{done}  {who}: {speed}about {human((total - step) / rate)} left"
+
+
 def cmd_status(args) -> int:
     _check_profile(args.profile)
     root = _results_root(args)
@@ -202,8 +232,7 @@ def cmd_status(args) -> int:
         elif state == "failed":
             extra = f"  {rec.summary().get('error', '')}"
         elif state == "incomplete":
-            progress = rec.progress() or {}
-            extra = f"  step {progress.get('step', 0)}/{progress.get('total', job.config.get('total_timesteps'))}"
+            extra = "  " + _incomplete_note(rec, job)
         elif state == "complete":
             metrics = rec.summary()["metrics"]
             if "final_eval_return" in metrics:

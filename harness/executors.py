@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import collections
 import ctypes
-import fcntl
 import multiprocessing as mp
 import multiprocessing.connection as mp_connection
 import os
@@ -35,8 +34,9 @@ from typing import Any
 from harness.config import CHAPTERS_ENV, Job
 from harness.errors import HarnessError, Interrupted, unknown
 from harness.progress import SweepProgress
+from harness.records import Record
 from harness.rl import STOP_HOOK_ENV
-from harness.runner import LOCK, run_job
+from harness.runner import run_job
 
 EXECUTORS = ("local", "ray")
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -261,19 +261,6 @@ def connect_ray(address: str | None, workers: int) -> None:
         raise HarnessError(f"cannot join the Ray cluster at {address!r}: {first_line}") from None
 
 
-def _lock_held(record: Path) -> bool:
-    """Whether some process is running the job of ``record`` now (it holds the record's lock)."""
-    try:
-        with open(record / LOCK, "a+") as fh:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            fcntl.flock(fh, fcntl.LOCK_UN)
-        return False
-    except BlockingIOError:
-        return True
-    except OSError:
-        return False
-
-
 def run_ray(jobs: list[Job], results_root: Path, workers: int, address: str | None = None,
             data_dir: str | None = None, progress: SweepProgress | None = None, max_retries: int = 3) -> list[dict[str, Any]]:
     import ray  # see connect_ray
@@ -300,7 +287,7 @@ def run_ray(jobs: list[Job], results_root: Path, workers: int, address: str | No
                 progress.poll()
     except KeyboardInterrupt as exc:
         left = [refs[ref] for ref in pending]
-        running = {job.name for job in left if _lock_held(job.record_dir(results_root))}
+        running = {job.name for job in left if Record(job.record_dir(results_root)).running() is not None}
         for ref in pending:
             ray.cancel(ref, force=True)
         raise Interrupted(getattr(exc, "signum", signal.SIGINT), list(results.values()),

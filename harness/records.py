@@ -13,6 +13,7 @@ does) and, in a complete record, hold as many rows as the summary says. A record
 from __future__ import annotations
 
 import csv
+import fcntl
 import io
 import json
 import os
@@ -33,6 +34,9 @@ CURVE = "curve.csv"
 PROGRESS = "progress.json"
 CHECKPOINTS = "checkpoint"
 BEST_MODEL = "best_model.zip"
+# Held (flock) by the process running the job, which writes its pid into it; the kernel drops the lock
+# when that process dies, so a killed job never leaves its record looking busy.
+LOCK = ".lock"
 # What a job's summary may say: ``done`` (complete) or ``failed`` (recorded with its traceback).
 SUMMARY_STATUSES = ("done", "failed")
 
@@ -246,6 +250,21 @@ class Record:
         except (OSError, ValueError):
             return None
         return summary if isinstance(summary, dict) else None
+
+    def running(self) -> int | None:
+        """The pid of the process running this record's job now (it holds the lock), ``0`` when the
+        holder wrote no pid, ``None`` when no process runs it. Reads only: never creates the lock file."""
+        try:
+            with open(self.path / LOCK) as fh:
+                try:
+                    fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    holder = fh.read().strip()
+                    return int(holder) if holder.isdigit() else 0
+                fcntl.flock(fh, fcntl.LOCK_UN)
+                return None
+        except OSError:
+            return None
 
     def progress(self) -> dict[str, Any] | None:
         try:

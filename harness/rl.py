@@ -201,7 +201,9 @@ class RLRun:
         write_json_atomic(
             self.rec.progress_path,
             {"step": int(step), "total": int(self.cfg["total_timesteps"]), "wall_time_s": self.wall_time(),
-             "last_eval_return": last, "pid": os.getpid()},
+             "last_eval_return": last, "pid": os.getpid(),
+             # this attempt alone, for its rate: it started at resumed_from_step (0 unless resumed)
+             "resumed_from_step": int(self.resumed_from or 0), "attempt_wall_time_s": time.perf_counter() - self.t0},
         )
 
     def evaluate(self, model, step: int, train_metrics: dict[str, float] | None = None) -> None:

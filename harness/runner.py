@@ -18,13 +18,11 @@ from typing import Any
 
 from harness.config import Job
 from harness.errors import unknown
-from harness.records import Record, write_json_atomic
+from harness.records import LOCK, Record, write_json_atomic
 from harness.rl import run_rl_job
 from harness.task import run_task_job
 from harness.versions import git_commit, host, versions
 
-# Held (flock) by the process running the job; the kernel drops it when that process dies.
-LOCK = ".lock"
 KIND_RUNNERS: dict[str, Callable[..., dict[str, Any]]] = {"rl": run_rl_job, "task": run_task_job}
 
 

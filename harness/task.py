@@ -64,7 +64,8 @@ class TaskContext:
     def progress(self, done: float, total: float) -> None:
         write_json_atomic(self.record.progress_path, {
             "step": int(round(100 * done / total)) if total else 0, "total": 100,
-            "wall_time_s": self.elapsed(), "pid": os.getpid()})
+            "wall_time_s": self.elapsed(), "pid": os.getpid(),
+            "resumed_from_step": 0, "attempt_wall_time_s": self.elapsed()})  # a task restarts from scratch
 
 
 def run_task_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:

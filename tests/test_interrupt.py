@@ -14,9 +14,8 @@ import time
 import pytest
 
 from harness.config import jobs_for
-from harness.records import Record, read_json
+from harness.records import LOCK, Record, read_json
 from harness.rl import STOP_HOOK_ENV, STOP_MARKER
-from harness.runner import LOCK
 from tests.conftest import ROOT, harness_cmd
 
 pytestmark = pytest.mark.slow

@@ -1,0 +1,65 @@
+"""`harness status` on incomplete records: whether a process runs the job now (the record's lock), its
+rate and time left, or what the next `harness run` does with it."""
+
+import fcntl
+import os
+
+from harness.cli import main
+from harness.config import jobs_for
+from harness.records import LOCK, Record, write_json_atomic
+
+
+def _incomplete(tmp_path, progress):
+    _, jobs = jobs_for("tch/basic", "smoke")
+    job = jobs[0]
+    rec = Record(job.record_dir(tmp_path))
+    write_json_atomic(rec.job_path, {**job.to_dict(), "config_hash": job.config_hash})
+    write_json_atomic(rec.progress_path, progress)
+    return job, rec
+
+
+def _line(capsys, job):
+    out = capsys.readouterr().out
+    lines = [ln for ln in out.splitlines() if ln.lstrip().startswith("incomplete") and f"seed {job.seed}" in ln]
+    assert len(lines) == 1, out
+    return lines[0]
+
+
+def _status(tmp_path):
+    return main(["status", "tch/basic", "--profile", "smoke", "--results", str(tmp_path)])
+
+
+def test_a_running_job_shows_its_pid_rate_and_time_left(tmp_path, capsys):
+    # resumed at step 400, 200 steps in this attempt's 20 s: 10 steps/s, 400 steps (40 s) to go
+    job, rec = _incomplete(tmp_path, {"step": 600, "total": 1000, "wall_time_s": 500.0,
+                                      "resumed_from_step": 400, "attempt_wall_time_s": 20.0})
+    with open(rec.path / LOCK, "a+") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fh.write(str(os.getpid()))
+        fh.flush()
+        assert rec.running() == os.getpid()
+        assert _status(tmp_path) == 0
+        line = _line(capsys, job)
+        assert line.endswith(f"step 600/1000 (60 %)  running (pid {os.getpid()}): 10 steps/s, about 40 s left"), line
+        # a progress file written before it said where the attempt started: the job's mean rate
+        write_json_atomic(rec.progress_path, {"step": 600, "total": 1000, "wall_time_s": 60.0})
+        assert _status(tmp_path) == 0
+        assert _line(capsys, job).endswith(f"running (pid {os.getpid()}): 10 steps/s, about 40 s left")
+        write_json_atomic(rec.progress_path, {"step": 1000, "total": 1000, "wall_time_s": 60.0})
+        assert _status(tmp_path) == 0
+        assert _line(capsys, job).endswith("training done, final evaluation")
+    assert rec.running() is None  # the lock went with the file's closing
+
+
+def test_a_stopped_job_says_what_the_next_run_does(tmp_path, capsys):
+    job, rec = _incomplete(tmp_path, {"step": 600, "total": 1000, "wall_time_s": 50.0})
+    assert _status(tmp_path) == 0
+    assert _line(capsys, job).endswith("step 600/1000 (60 %)  not running: the next `harness run` starts it again")
+    assert not (rec.path / LOCK).exists()  # status only reads: it never creates the lock file
+    step = rec.checkpoint_dir / "step_500"
+    write_json_atomic(step / "meta.json", {"step": 500, "wall_time_s": 40.0})
+    (step / "model.zip").write_bytes(b"")
+    write_json_atomic(rec.checkpoint_dir / "latest.json", {"step": 500, "dir": step.name})
+    (rec.path / LOCK).write_text("12345")  # a dead holder's pid: the kernel dropped its lock
+    assert _status(tmp_path) == 0
+    assert _line(capsys, job).endswith("not running: the next `harness run` resumes it from its checkpoint at step 500")
