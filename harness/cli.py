@@ -205,11 +205,19 @@ def _incomplete_note(rec: Record, job) -> str:
     who = f"running (pid {pid})" if pid else "running"
     if total and step >= total:
         return f"{done}  {who}: training done, final evaluation"
-    # This attempt's own rate where the progress file says where it started; the job's mean otherwise.
+    # The rate between this attempt's last two evaluations (their cost included, as it will recur); before
+    # there are two, this attempt's mean where the progress file says where it started, else the job's.
     start, seconds = progress.get("resumed_from_step"), progress.get("attempt_wall_time_s")
     if start is None or not seconds:
         start, seconds = 0, progress.get("wall_time_s")
     rate = (step - int(start)) / float(seconds) if seconds else 0.0
+    try:
+        evals = [r for r in rec.curve() if isinstance(r.get("step"), int) and r["step"] > int(start)
+                 and isinstance(r.get("wall_time_s"), (int, float))]
+    except (OSError, ValueError):
+        evals = []
+    if len(evals) >= 2 and evals[-1]["wall_time_s"] > evals[-2]["wall_time_s"]:
+        rate = (evals[-1]["step"] - evals[-2]["step"]) / (evals[-1]["wall_time_s"] - evals[-2]["wall_time_s"])
     if rate <= 0:
         return f"{done}  {who}"
     speed = "" if task else f"{rate:.0f} steps/s, "

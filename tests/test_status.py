@@ -6,7 +6,7 @@ import os
 
 from harness.cli import main
 from harness.config import jobs_for
-from harness.records import LOCK, Record, write_json_atomic
+from harness.records import LOCK, Record, write_csv_atomic, write_json_atomic
 
 
 def _incomplete(tmp_path, progress):
@@ -45,6 +45,13 @@ def test_a_running_job_shows_its_pid_rate_and_time_left(tmp_path, capsys):
         write_json_atomic(rec.progress_path, {"step": 600, "total": 1000, "wall_time_s": 60.0})
         assert _status(tmp_path) == 0
         assert _line(capsys, job).endswith(f"running (pid {os.getpid()}): 10 steps/s, about 40 s left")
+        # two evaluations in this attempt (after step 400): the rate between them, 100 steps in 20 s
+        write_csv_atomic(rec.curve_path, [{"step": 300, "wall_time_s": 1.0}, {"step": 500, "wall_time_s": 10.0},
+                                          {"step": 600, "wall_time_s": 30.0}])
+        write_json_atomic(rec.progress_path, {"step": 600, "total": 1000, "wall_time_s": 500.0,
+                                              "resumed_from_step": 400, "attempt_wall_time_s": 20.0})
+        assert _status(tmp_path) == 0
+        assert _line(capsys, job).endswith(f"running (pid {os.getpid()}): 5 steps/s, about 80 s left")
         write_json_atomic(rec.progress_path, {"step": 1000, "total": 1000, "wall_time_s": 60.0})
         assert _status(tmp_path) == 0
         assert _line(capsys, job).endswith("training done, final evaluation")
