@@ -203,6 +203,13 @@ def _ik_minus_joint(values: dict, what: str, il: str, jl: str) -> V.Effect:
     return V.difference(values["ik"], values["joint"], f"{what} {il} − {jl}", paired=False)
 
 
+def _ik_higher_return(r: dict, claim: str, il: str, jl: str, at: str, *, profile: str, quote: str) -> Verdict:
+    """The return half of Figures 4.3 and 4.4: RL-IK's return above joint control's at time ``at``."""
+    if not r["joint"] or not r["ik"]:
+        return V.not_testable(claim, "one of the variants has no runs", profile=profile, quote=quote)
+    return V.directional(_ik_minus_joint(r, "return", il, jl), +1, claim, profile=profile, note=at, quote=quote)
+
+
 def verdict_faster(cmp: dict, *, profile: str, quote: str = "") -> list[Verdict]:
     """Figure 4.3: RL-IK reaches a task-solving policy sooner in wall-clock time, and is ahead in return."""
     jl, il = cmp["labels"]
@@ -219,12 +226,8 @@ def verdict_faster(cmp: dict, *, profile: str, quote: str = "") -> list[Verdict]
                                 quote=quote, effects=(e,))
         else:
             v1 = V.directional(e, +1, claim, profile=profile, note=at, quote=quote)
-    claim2 = f"{il} has the higher return at equal wall-clock time"
-    if not r["joint"] or not r["ik"]:
-        v2 = V.not_testable(claim2, "one of the variants has no runs", profile=profile, quote=quote)
-    else:
-        v2 = V.directional(_ik_minus_joint(r, "return", il, jl), +1, claim2, profile=profile, note=at, quote=quote)
-    return [v1, v2]
+    return [v1, _ik_higher_return(r, f"{il} has the higher return at equal wall-clock time", il, jl, at,
+                                  profile=profile, quote=quote)]
 
 
 def verdict_td3(cmp: dict, *, profile: str, quote: str = "") -> list[Verdict]:
@@ -241,12 +244,7 @@ def verdict_td3(cmp: dict, *, profile: str, quote: str = "") -> list[Verdict]:
         parts = [V.directional(V.one_sample(s[k], f"success rate {lab} − {SOLVED}", reference=SOLVED), -1, lab,
                                profile=profile) for k, lab in (("ik", il), ("joint", jl))]
         v1 = V.combine(parts, claim, profile=profile, note=at, quote=quote)
-    claim2 = f"{il} ends at a higher return than {jl}"
-    if not r["joint"] or not r["ik"]:
-        v2 = V.not_testable(claim2, "one of the variants has no runs", profile=profile, quote=quote)
-    else:
-        v2 = V.directional(_ik_minus_joint(r, "return", il, jl), +1, claim2, profile=profile, note=at, quote=quote)
-    return [v1, v2]
+    return [v1, _ik_higher_return(r, f"{il} ends at a higher return than {jl}", il, jl, at, profile=profile, quote=quote)]
 
 
 # ---------------------------------------------------------------- terminations
