@@ -22,6 +22,9 @@ DEFAULT_STEPS_PER_S = {"sac": 60.0, "td3": 100.0, "ddpg": 110.0, "ppo": 700.0, "
 ENV_FACTOR = {"Humanoid-v4": 0.55, "Ant-v4": 0.8}
 # Fixed cost per job: interpreter start, imports, env construction.
 JOB_OVERHEAD_S = 6.0
+# An off-policy job's steps before ``learning_starts`` take random actions and no gradient step: they
+# run at about the env's own speed (MuJoCo's tasks step at well over 1000/s on one core here).
+RANDOM_STEPS_PER_S = 1000.0
 
 
 def measured_steps_per_s(jobs: list[Job], results_root: Path) -> dict[tuple[str, str], float]:
@@ -54,13 +57,15 @@ def job_seconds(job: Job, measured: dict[tuple[str, str], float]) -> float:
     profile_sps = (job.estimated_steps_per_s or {}).get(job.algorithm)
     if steps_per_s is None and profile_sps:  # the profile's own measurement, evaluation included
         return JOB_OVERHEAD_S + steps / float(profile_sps)
-    if steps_per_s is None:
+    warmup = 0
+    if steps_per_s is None:  # the table's rates are of learning steps: the random warm-up is apart
         steps_per_s = DEFAULT_STEPS_PER_S.get(algo, 60.0) * ENV_FACTOR.get(env, 1.0)
+        warmup = min(steps, int((cfg.get("hyperparams") or {}).get("learning_starts") or 0))
     n_evals = max(1, steps // cfg["eval_freq"])
     max_len = cfg.get("max_episode_steps") or 1000
     # deterministic evaluation runs at roughly 1500 env steps/s; assume full-length episodes
     eval_s = n_evals * cfg["n_eval_episodes"] * max_len / 1500.0 + cfg.get("final_eval_episodes", 0) * max_len / 1500.0
-    return JOB_OVERHEAD_S + steps / steps_per_s + eval_s
+    return JOB_OVERHEAD_S + warmup / RANDOM_STEPS_PER_S + (steps - warmup) / steps_per_s + eval_s
 
 
 def estimate(jobs: list[Job], results_root: Path, workers: int) -> tuple[float, float]:

@@ -1,0 +1,49 @@
+"""The sweep's time estimate (harness/estimate.py): where its rates come from and what it counts."""
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from harness.config import jobs_for
+from harness.estimate import DEFAULT_STEPS_PER_S, JOB_OVERHEAD_S, RANDOM_STEPS_PER_S, estimate, job_seconds
+
+
+def _crossq_smoke_job():
+    _, jobs = jobs_for("ch3/matrix", "smoke")
+    return next(j for j in jobs if j.config["algo"] == "crossq" and j.env == "Hopper-v4")
+
+
+def _with_learning_starts(job, value):
+    cfg = {**job.config, "hyperparams": {**job.config["hyperparams"], "learning_starts": value}}
+    return dataclasses.replace(job, config=cfg)
+
+
+def test_random_warm_up_steps_are_counted_at_env_speed():
+    job = _crossq_smoke_job()
+    steps = job.config["total_timesteps"]
+    rate = DEFAULT_STEPS_PER_S["crossq"]
+    none, half, all_ = (job_seconds(_with_learning_starts(job, ls), {}) for ls in (0, steps // 2, 10 * steps))
+    # the half of the steps taken before learning_starts cost env time instead of learning time
+    assert none - half == pytest.approx((steps // 2) * (1 / rate - 1 / RANDOM_STEPS_PER_S))
+    # learning_starts past the budget: every step is a random one
+    assert none - all_ == pytest.approx(steps * (1 / rate - 1 / RANDOM_STEPS_PER_S))
+    assert all_ > JOB_OVERHEAD_S
+
+
+def test_measured_rates_are_taken_as_they_are():
+    # a record's measured steps/s already holds its warm-up: nothing is taken off it
+    job = _crossq_smoke_job()
+    measured = {("crossq", "Hopper-v4"): 50.0}
+    for ls in (0, 200):
+        j = _with_learning_starts(job, ls)
+        assert job_seconds(j, measured) == pytest.approx(job_seconds(job, measured))
+
+
+def test_longest_job_first_onto_the_least_loaded_worker():
+    _, jobs = jobs_for("ch3/matrix", "smoke")
+    costs = sorted((job_seconds(j, {}) for j in jobs), reverse=True)
+    wall1, cpu1 = estimate(jobs, results_root=Path("/nonexistent"), workers=1)
+    wall2, cpu2 = estimate(jobs, results_root=Path("/nonexistent"), workers=2)
+    assert cpu1 == pytest.approx(sum(costs)) == pytest.approx(cpu2) and wall1 == pytest.approx(cpu1)
+    assert max(costs) <= wall2 < cpu2 and wall2 >= cpu2 / 2
