@@ -19,6 +19,15 @@ help: ## this list
 	@echo ""
 	@echo "  variables: PROFILE=smoke|quick|medium|full (default quick)  EXECUTOR=local|ray  WORKERS=N  RESULTS=dir"
 	@echo "             AZIZ_DATA_DIR (data sets; default ../shared/data)"
+	@echo ""
+	@echo "  profiles (what each costs on a 2-core machine; README's table has every chapter's; a sweep's own cost"
+	@echo "  and what is left of it: python -m harness run chN --profile P --dry-run):"
+	@echo "    smoke   the pipeline end to end in minutes (CI); numbers say nothing"
+	@echo "    quick   reduced budgets, about 2 h a chapter on 2 cores, labelled as reduced"
+	@echo "    medium  one claim decided here, in the background over several sessions: ch3 Hopper C-DSAC vs SAC,"
+	@echo "            10 jobs x 300k steps, about 10.5 CPU-hours; ch4 the searches and PPO-IK's claim arm,"
+	@echo "            179 jobs, about 27 CPU-hours"
+	@echo "    full    the thesis's budgets (ch3 about 424 CPU-days): a Ray cluster (EXECUTOR=ray)"
 
 # Debian packages: libosmesa6 for MuJoCo's offscreen renders (Figure 3.3) and dataset-fashion-mnist
 # (chapters 6-7, IDX files in /usr/share/datasets/fashion-mnist). Installed when missing and we are
