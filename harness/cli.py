@@ -211,9 +211,9 @@ def _incomplete_note(rec: Record, job) -> str:
     if start is None or not seconds:
         start, seconds = 0, progress.get("wall_time_s")
     rate = (step - int(start)) / float(seconds) if seconds else 0.0
-    try:
-        evals = [r for r in rec.curve() if isinstance(r.get("step"), int) and r["step"] > int(start)
-                 and isinstance(r.get("wall_time_s"), (int, float))]
+    try:  # an RL curve's rows are its evaluations, in env steps (a task's rows are in its own units)
+        evals = [] if task else [r for r in rec.curve() if isinstance(r.get("step"), int) and r["step"] > int(start)
+                                 and isinstance(r.get("wall_time_s"), (int, float))]
     except (OSError, ValueError):
         evals = []
     if len(evals) >= 2 and evals[-1]["wall_time_s"] > evals[-2]["wall_time_s"]:

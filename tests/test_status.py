@@ -70,3 +70,20 @@ def test_a_stopped_job_says_what_the_next_run_does(tmp_path, capsys):
     (rec.path / LOCK).write_text("12345")  # a dead holder's pid: the kernel dropped its lock
     assert _status(tmp_path) == 0
     assert _line(capsys, job).endswith("not running: the next `harness run` resumes it from its checkpoint at step 500")
+
+
+def test_a_running_task_counts_in_percent_whatever_its_rows_say(tmp_path, capsys):
+    _, jobs = jobs_for("tch/task", "smoke")
+    job = jobs[0]
+    rec = Record(job.record_dir(tmp_path))
+    write_json_atomic(rec.job_path, {**job.to_dict(), "config_hash": job.config_hash})
+    # 40 % in 20 s: 60 % (30 s) to go; the logged rows' own "step" column is not a percentage
+    write_json_atomic(rec.progress_path, {"step": 40, "total": 100, "wall_time_s": 20.0,
+                                          "resumed_from_step": 0, "attempt_wall_time_s": 20.0})
+    write_csv_atomic(rec.curve_path, [{"step": 1, "wall_time_s": 1.0}, {"step": 2, "wall_time_s": 2.0}])
+    with open(rec.path / LOCK, "a+") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fh.write(str(os.getpid()))
+        fh.flush()
+        assert main(["status", "tch/task", "--profile", "smoke", "--results", str(tmp_path)]) == 0
+        assert _line(capsys, job).endswith(f"40 % done  running (pid {os.getpid()}): about 30 s left")
