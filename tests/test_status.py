@@ -1,6 +1,7 @@
 """`harness status` on incomplete records: whether a process runs the job now (the record's lock), its
 rate and time left, or what the next `harness run` does with it."""
 
+import contextlib
 import fcntl
 import os
 
@@ -9,8 +10,8 @@ from harness.config import jobs_for
 from harness.records import LOCK, Record, write_csv_atomic, write_json_atomic
 
 
-def _incomplete(tmp_path, progress):
-    _, jobs = jobs_for("tch/basic", "smoke")
+def _incomplete(tmp_path, progress, target="tch/basic"):
+    _, jobs = jobs_for(target, "smoke")
     job = jobs[0]
     rec = Record(job.record_dir(tmp_path))
     write_json_atomic(rec.job_path, {**job.to_dict(), "config_hash": job.config_hash})
@@ -25,18 +26,25 @@ def _line(capsys, job):
     return lines[0]
 
 
-def _status(tmp_path):
-    return main(["status", "tch/basic", "--profile", "smoke", "--results", str(tmp_path)])
+def _status(tmp_path, target="tch/basic"):
+    return main(["status", target, "--profile", "smoke", "--results", str(tmp_path)])
+
+
+@contextlib.contextmanager
+def _held(rec):
+    """Hold the record's lock, as the process running its job does, with this process's pid in it."""
+    with open(rec.path / LOCK, "a+") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fh.write(str(os.getpid()))
+        fh.flush()
+        yield
 
 
 def test_a_running_job_shows_its_pid_rate_and_time_left(tmp_path, capsys):
     # resumed at step 400, 200 steps in this attempt's 20 s: 10 steps/s, 400 steps (40 s) to go
     job, rec = _incomplete(tmp_path, {"step": 600, "total": 1000, "wall_time_s": 500.0,
                                       "resumed_from_step": 400, "attempt_wall_time_s": 20.0})
-    with open(rec.path / LOCK, "a+") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        fh.write(str(os.getpid()))
-        fh.flush()
+    with _held(rec):
         assert rec.running() == os.getpid()
         assert _status(tmp_path) == 0
         line = _line(capsys, job)
@@ -73,17 +81,10 @@ def test_a_stopped_job_says_what_the_next_run_does(tmp_path, capsys):
 
 
 def test_a_running_task_counts_in_percent_whatever_its_rows_say(tmp_path, capsys):
-    _, jobs = jobs_for("tch/task", "smoke")
-    job = jobs[0]
-    rec = Record(job.record_dir(tmp_path))
-    write_json_atomic(rec.job_path, {**job.to_dict(), "config_hash": job.config_hash})
     # 40 % in 20 s: 60 % (30 s) to go; the logged rows' own "step" column is not a percentage
-    write_json_atomic(rec.progress_path, {"step": 40, "total": 100, "wall_time_s": 20.0,
-                                          "resumed_from_step": 0, "attempt_wall_time_s": 20.0})
+    job, rec = _incomplete(tmp_path, {"step": 40, "total": 100, "wall_time_s": 20.0,
+                                      "resumed_from_step": 0, "attempt_wall_time_s": 20.0}, target="tch/task")
     write_csv_atomic(rec.curve_path, [{"step": 1, "wall_time_s": 1.0}, {"step": 2, "wall_time_s": 2.0}])
-    with open(rec.path / LOCK, "a+") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        fh.write(str(os.getpid()))
-        fh.flush()
-        assert main(["status", "tch/task", "--profile", "smoke", "--results", str(tmp_path)]) == 0
+    with _held(rec):
+        assert _status(tmp_path, "tch/task") == 0
         assert _line(capsys, job).endswith(f"40 % done  running (pid {os.getpid()}): about 30 s left")
