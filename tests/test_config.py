@@ -150,3 +150,16 @@ def test_every_committed_quick_record_is_still_found_complete():
         _, jobs = config.jobs_for(chapter, "quick")
         states = [Record(j.record_dir(root)).state() for j in jobs]
         assert states == ["complete"] * len(states), chapter
+
+
+def test_listing_and_validating_chapter_4_does_not_load_pybullet():
+    # `harness list` / `status` validate every chapter's config; PyBullet prints a build banner on
+    # load, so it may only load when a Panda env is made
+    import subprocess
+    import sys
+
+    code = ("import sys; from harness import config; [config.load_chapter(c) for c in config.chapters()]; "
+            "print(sorted(m for m in sys.modules if m == 'pybullet' or m.startswith('envs.panda.pick_place')))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert p.stdout.strip() == "[]", p.stdout
+    assert "pybullet" not in p.stderr

@@ -28,8 +28,6 @@ import time
 
 import numpy as np
 
-from .pick_place import PandaPickPlaceWallIKEnv, scripted_ik_policy
-
 
 def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0, start_region: float = 1.0,
         **env_kwargs) -> dict:
@@ -39,6 +37,10 @@ def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0,
     shaped reward's weights)."""
     if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not math.isfinite(noise) or noise < 0:
         raise ValueError(f"noise must be a finite number >= 0 (a standard deviation in action units), got {noise!r}")
+    # imported here, not at the top: the harness imports this module to validate chapter 4's config, and
+    # PyBullet prints its build banner when it loads
+    from .pick_place import PandaPickPlaceWallIKEnv, scripted_ik_policy
+
     env = PandaPickPlaceWallIKEnv(reward=reward, start_region=start_region, **env_kwargs)
     rng = np.random.default_rng(seed)
     causes = collections.Counter()
