@@ -216,6 +216,13 @@ def _incomplete_note(rec: Record, job) -> str:
                                  and isinstance(r.get("wall_time_s"), (int, float))]
     except (OSError, ValueError):
         evals = []
+    # An off-policy learner's first learning_starts steps are random actions, many times faster than
+    # learning ones: a rate over them would promise far too little time left.
+    learning_starts = 0 if task else int((job.config.get("hyperparams") or {}).get("learning_starts") or 0)
+    if learning_starts > int(start) and not (len(evals) >= 2 and evals[-2]["step"] >= learning_starts):
+        if step < learning_starts:
+            return f"{done}  {who}: random steps until learning starts at step {learning_starts}"
+        return f"{done}  {who}: learning since step {learning_starts}, its rate shows after two evaluations"
     if len(evals) >= 2 and evals[-1]["wall_time_s"] > evals[-2]["wall_time_s"]:
         rate = (evals[-1]["step"] - evals[-2]["step"]) / (evals[-1]["wall_time_s"] - evals[-2]["wall_time_s"])
     if rate <= 0:

@@ -10,9 +10,9 @@ from harness.config import jobs_for
 from harness.records import LOCK, Record, write_csv_atomic, write_json_atomic
 
 
-def _incomplete(tmp_path, progress, target="tch/basic"):
+def _incomplete(tmp_path, progress, target="tch/basic", algorithm=None):
     _, jobs = jobs_for(target, "smoke")
-    job = jobs[0]
+    job = next(j for j in jobs if algorithm in (None, j.algorithm))
     rec = Record(job.record_dir(tmp_path))
     write_json_atomic(rec.job_path, {**job.to_dict(), "config_hash": job.config_hash})
     write_json_atomic(rec.progress_path, progress)
@@ -41,9 +41,10 @@ def _held(rec):
 
 
 def test_a_running_job_shows_its_pid_rate_and_time_left(tmp_path, capsys):
-    # resumed at step 400, 200 steps in this attempt's 20 s: 10 steps/s, 400 steps (40 s) to go
+    # resumed at step 400, 200 steps in this attempt's 20 s: 10 steps/s, 400 steps (40 s) to go (PPO: no
+    # random steps to leave out, see the off-policy test below)
     job, rec = _incomplete(tmp_path, {"step": 600, "total": 1000, "wall_time_s": 500.0,
-                                      "resumed_from_step": 400, "attempt_wall_time_s": 20.0})
+                                      "resumed_from_step": 400, "attempt_wall_time_s": 20.0}, algorithm="ppo")
     with _held(rec):
         assert rec.running() == os.getpid()
         assert _status(tmp_path) == 0
@@ -88,3 +89,26 @@ def test_a_running_task_counts_in_percent_whatever_its_rows_say(tmp_path, capsys
     with _held(rec):
         assert _status(tmp_path, "tch/task") == 0
         assert _line(capsys, job).endswith(f"40 % done  running (pid {os.getpid()}): about 30 s left")
+
+
+def test_an_off_policy_jobs_rate_leaves_out_its_random_steps(tmp_path, capsys):
+    # tch/basic's sac learns from step 100 (learning_starts); the steps before are random actions
+    job, rec = _incomplete(tmp_path, {"step": 80, "total": 400, "wall_time_s": 1.0,
+                                      "resumed_from_step": 0, "attempt_wall_time_s": 1.0}, algorithm="sac")
+    assert job.config["hyperparams"]["learning_starts"] == 100
+    with _held(rec):
+        assert _status(tmp_path) == 0
+        assert _line(capsys, job).endswith(f"running (pid {os.getpid()}): random steps until learning starts at step 100")
+        # 50 -> 120 spans the random steps: no rate yet
+        write_csv_atomic(rec.curve_path, [{"step": 50, "wall_time_s": 0.5}, {"step": 120, "wall_time_s": 3.0}])
+        write_json_atomic(rec.progress_path, {"step": 130, "total": 400, "wall_time_s": 4.0,
+                                              "resumed_from_step": 0, "attempt_wall_time_s": 4.0})
+        assert _status(tmp_path) == 0
+        assert _line(capsys, job).endswith("learning since step 100, its rate shows after two evaluations")
+        # 100 -> 200 in 20 s: 5 steps/s, 200 steps to go
+        write_csv_atomic(rec.curve_path, [{"step": 50, "wall_time_s": 0.5}, {"step": 100, "wall_time_s": 1.0},
+                                          {"step": 200, "wall_time_s": 21.0}])
+        write_json_atomic(rec.progress_path, {"step": 200, "total": 400, "wall_time_s": 21.0,
+                                              "resumed_from_step": 0, "attempt_wall_time_s": 21.0})
+        assert _status(tmp_path) == 0
+        assert _line(capsys, job).endswith(f"running (pid {os.getpid()}): 5 steps/s, about 40 s left")
