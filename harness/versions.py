@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import functools
 import importlib.metadata
+import os
 import platform
 import socket
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 PACKAGES = (
@@ -58,10 +60,48 @@ def git_commit() -> str | None:
         return None
 
 
+def _cpuinfo() -> dict[str, str]:
+    """The first processor's ``model name`` and ``cpu MHz`` from /proc/cpuinfo ({} where there is none)."""
+    out: dict[str, str] = {}
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                key, _, value = line.partition(":")
+                key = key.strip()
+                if key in ("model name", "cpu MHz") and key not in out:
+                    out[key] = value.strip()
+                if len(out) == 2:
+                    break
+    except OSError:
+        pass
+    return out
+
+
+def speed_probe(repeats: int = 5) -> float:
+    """Seconds for a fixed single-threaded Python workload, the best of ``repeats``.
+
+    Wall-clock comparisons (chapter 4's figures are over wall-clock hours) are only fair between records
+    made on machines of the same speed; the CPU model does not say that (the same model name has run
+    Hopper SAC at 56 and at 15 steps/s here). The probe is taken once when a job starts, so it also
+    sees whatever else was running then; lower is faster.
+    """
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sum(i * i for i in range(200_000))
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def host() -> dict[str, object]:
+    cpu = _cpuinfo()
     return {
         "hostname": socket.gethostname(),
         "platform": platform.platform(),
         "machine": platform.machine(),
         "python_executable": sys.executable,
+        "cpu_model": cpu.get("model name") or platform.processor() or None,
+        "cpu_mhz": float(cpu["cpu MHz"]) if cpu.get("cpu MHz", "").replace(".", "", 1).isdigit() else None,
+        "logical_cpus": os.cpu_count(),
+        "speed_probe_s": round(speed_probe(), 5),
     }
