@@ -184,11 +184,41 @@ def provenance(records, chapter: str, profile: str, results_root: Path) -> list[
     shown = ", ".join(f"`{c}`" for c in commits) if commits else "none recorded"
     lines = [f"Drawn by `python -m harness report {chapter} --profile {profile}` from records only; the records were "
              f"run at commit{'s' if len(commits) > 1 else ''} {shown}.", ""]
+    lines += machine_speed(records)
     dirty = dirty_files(ignore=results_root)
     if dirty:
         lines += [f"**Drawn from a checkout that differs from commit `{(git_commit() or '?').split('+')[0]}`:** "
                   + ", ".join(f"`{f}`" for f in dirty) + ". Commit these and redraw before committing the report.", ""]
     return lines
+
+
+# Probes further apart than this ratio: the records ran on machines of different speed, and wall-clock
+# axes mix them (one machine here has run Hopper SAC at 56 steps/s and, a later session, at 15).
+SPEED_SPREAD = 1.5
+
+
+def machine_speed(records) -> list[str]:
+    """A line on how fast the records' machines were (``speed_probe_s``, see
+    :func:`harness.versions.speed_probe`), in bold when the fastest and slowest probes are more than
+    :data:`SPEED_SPREAD` apart; nothing when no record holds a probe."""
+    import numpy as np
+    import pandas as pd
+
+    if records.empty or "speed_probe_s" not in records:
+        return []
+    probes = pd.to_numeric(records["speed_probe_s"], errors="coerce")
+    have = probes[(probes > 0) & np.isfinite(probes)]
+    if have.empty:
+        return []
+    lo, med, hi = float(have.min()), float(have.median()), float(have.max())
+    older = len(records) - len(have)
+    text = (f"Machine speed when each attempt started (`speed_probe_s`, a fixed Python workload; lower is faster): "
+            f"median {med:.3f} s, from {lo:.3f} to {hi:.3f} s over {len(have)} record{'s' if len(have) != 1 else ''}"
+            + (f" ({older} older record{'s' if older != 1 else ''} without the probe)" if older else "") + ".")
+    if hi / lo > SPEED_SPREAD:
+        text += (f" **The slowest machine took {hi / lo:.1f}× the fastest's time: wall-clock times and axes mix "
+                 "machines of different speed; compare them in env steps, or between records of like probes.**")
+    return [text, ""]
 
 
 def _script_cell(a: Artefact) -> str:
