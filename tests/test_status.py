@@ -30,6 +30,17 @@ def _status(tmp_path, target="tch/basic"):
     return main(["status", target, "--profile", "smoke", "--results", str(tmp_path)])
 
 
+def _says(tmp_path, capsys, job, rec, ending, progress=None, curve=None):
+    """Write the record's progress file and curve where given, run `status` and check the job's line."""
+    if curve is not None:
+        write_csv_atomic(rec.curve_path, curve)
+    if progress is not None:
+        write_json_atomic(rec.progress_path, progress)
+    assert _status(tmp_path) == 0
+    line = _line(capsys, job)
+    assert line.endswith(ending), line
+
+
 @contextlib.contextmanager
 def _held(rec):
     """Hold the record's lock, as the process running its job does, with this process's pid in it."""
@@ -47,23 +58,17 @@ def test_a_running_job_shows_its_pid_rate_and_time_left(tmp_path, capsys):
                                       "resumed_from_step": 400, "attempt_wall_time_s": 20.0}, algorithm="ppo")
     with _held(rec):
         assert rec.running() == os.getpid()
-        assert _status(tmp_path) == 0
-        line = _line(capsys, job)
-        assert line.endswith(f"step 600/1000 (60 %)  running (pid {os.getpid()}): 10 steps/s, about 40 s left"), line
+        me = f"running (pid {os.getpid()})"
+        _says(tmp_path, capsys, job, rec, f"step 600/1000 (60 %)  {me}: 10 steps/s, about 40 s left")
         # a progress file written before it said where the attempt started: the job's mean rate
-        write_json_atomic(rec.progress_path, {"step": 600, "total": 1000, "wall_time_s": 60.0})
-        assert _status(tmp_path) == 0
-        assert _line(capsys, job).endswith(f"running (pid {os.getpid()}): 10 steps/s, about 40 s left")
+        _says(tmp_path, capsys, job, rec, f"{me}: 10 steps/s, about 40 s left",
+              progress={"step": 600, "total": 1000, "wall_time_s": 60.0})
         # two evaluations in this attempt (after step 400): the rate between them, 100 steps in 20 s
-        write_csv_atomic(rec.curve_path, [{"step": 300, "wall_time_s": 1.0}, {"step": 500, "wall_time_s": 10.0},
-                                          {"step": 600, "wall_time_s": 30.0}])
-        write_json_atomic(rec.progress_path, {"step": 600, "total": 1000, "wall_time_s": 500.0,
-                                              "resumed_from_step": 400, "attempt_wall_time_s": 20.0})
-        assert _status(tmp_path) == 0
-        assert _line(capsys, job).endswith(f"running (pid {os.getpid()}): 5 steps/s, about 80 s left")
-        write_json_atomic(rec.progress_path, {"step": 1000, "total": 1000, "wall_time_s": 60.0})
-        assert _status(tmp_path) == 0
-        assert _line(capsys, job).endswith("training done, final evaluation")
+        _says(tmp_path, capsys, job, rec, f"{me}: 5 steps/s, about 80 s left",
+              curve=[{"step": 300, "wall_time_s": 1.0}, {"step": 500, "wall_time_s": 10.0}, {"step": 600, "wall_time_s": 30.0}],
+              progress={"step": 600, "total": 1000, "wall_time_s": 500.0, "resumed_from_step": 400, "attempt_wall_time_s": 20.0})
+        _says(tmp_path, capsys, job, rec, "training done, final evaluation",
+              progress={"step": 1000, "total": 1000, "wall_time_s": 60.0})
     assert rec.running() is None  # the lock went with the file's closing
 
 
@@ -97,18 +102,13 @@ def test_an_off_policy_jobs_rate_leaves_out_its_random_steps(tmp_path, capsys):
                                       "resumed_from_step": 0, "attempt_wall_time_s": 1.0}, algorithm="sac")
     assert job.config["hyperparams"]["learning_starts"] == 100
     with _held(rec):
-        assert _status(tmp_path) == 0
-        assert _line(capsys, job).endswith(f"running (pid {os.getpid()}): random steps until learning starts at step 100")
+        me = f"running (pid {os.getpid()})"
+        _says(tmp_path, capsys, job, rec, f"{me}: random steps until learning starts at step 100")
         # 50 -> 120 spans the random steps: no rate yet
-        write_csv_atomic(rec.curve_path, [{"step": 50, "wall_time_s": 0.5}, {"step": 120, "wall_time_s": 3.0}])
-        write_json_atomic(rec.progress_path, {"step": 130, "total": 400, "wall_time_s": 4.0,
-                                              "resumed_from_step": 0, "attempt_wall_time_s": 4.0})
-        assert _status(tmp_path) == 0
-        assert _line(capsys, job).endswith("learning since step 100, its rate shows after two evaluations")
+        _says(tmp_path, capsys, job, rec, "learning since step 100, its rate shows after two evaluations",
+              curve=[{"step": 50, "wall_time_s": 0.5}, {"step": 120, "wall_time_s": 3.0}],
+              progress={"step": 130, "total": 400, "wall_time_s": 4.0, "resumed_from_step": 0, "attempt_wall_time_s": 4.0})
         # 100 -> 200 in 20 s: 5 steps/s, 200 steps to go
-        write_csv_atomic(rec.curve_path, [{"step": 50, "wall_time_s": 0.5}, {"step": 100, "wall_time_s": 1.0},
-                                          {"step": 200, "wall_time_s": 21.0}])
-        write_json_atomic(rec.progress_path, {"step": 200, "total": 400, "wall_time_s": 21.0,
-                                              "resumed_from_step": 0, "attempt_wall_time_s": 21.0})
-        assert _status(tmp_path) == 0
-        assert _line(capsys, job).endswith(f"running (pid {os.getpid()}): 5 steps/s, about 40 s left")
+        _says(tmp_path, capsys, job, rec, f"{me}: 5 steps/s, about 40 s left",
+              curve=[{"step": 50, "wall_time_s": 0.5}, {"step": 100, "wall_time_s": 1.0}, {"step": 200, "wall_time_s": 21.0}],
+              progress={"step": 200, "total": 400, "wall_time_s": 21.0, "resumed_from_step": 0, "attempt_wall_time_s": 21.0})
