@@ -21,5 +21,16 @@ def _one_torch_thread():
     yield
 
 
+# Subprocess timeouts only guard against a hang. They are written for the 2-core reference machine and
+# multiplied by this factor, because machines of the same kind have run this project's jobs at a quarter
+# of that speed (chapter 3's Hopper SAC at 15 steps/s against 56); AZIZ_TEST_TIMEOUT_SCALE overrides it.
+TIMEOUT_SCALE = float(os.environ.get("AZIZ_TEST_TIMEOUT_SCALE", "4"))
+
+
+def slack(seconds: float) -> float:
+    """A subprocess timeout of ``seconds`` on the reference machine, scaled by :data:`TIMEOUT_SCALE`."""
+    return seconds * TIMEOUT_SCALE
+
+
 def harness_cmd(*args: str) -> list[str]:
     return [sys.executable, "-m", "harness", *args]

@@ -17,8 +17,8 @@ def assert_rerun_skips_everything(chapter: str, results, env=None) -> None:
     """Rerunning a finished sweep of ``chapter`` at smoke runs nothing and fails nothing."""
     import subprocess
 
-    from tests.conftest import ROOT, harness_cmd
+    from tests.conftest import ROOT, harness_cmd, slack
 
     p = subprocess.run(harness_cmd("run", chapter, "--profile", "smoke", "--results", str(results), "--no-report"),
-                       capture_output=True, text=True, cwd=ROOT, timeout=300, env=env)
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(300), env=env)
     assert p.returncode == 0 and "done 0," in p.stdout and "failed 0" in p.stdout, p.stdout[-2000:]

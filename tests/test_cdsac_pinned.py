@@ -106,8 +106,10 @@ def reference_digests(tmp_path_factory) -> dict[str, str]:
     # the reference's ``agents`` first on the path, this checkout (for this module) after it; the working
     # directory is the extracted tree, so nothing of the checked-out ``agents`` comes before it
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tree), str(ROOT)])}
+    from tests.conftest import slack  # here, not at the top: the reference tree runs this module as a script
+
     out = subprocess.run([sys.executable, "-m", "tests.test_cdsac_pinned", *CASES], cwd=tree, env=env,
-                         capture_output=True, text=True, timeout=600)
+                         capture_output=True, text=True, timeout=slack(600))
     assert out.returncode == 0, out.stderr
     lines = [line.split() for line in out.stdout.splitlines() if line.strip()]
     assert lines[0] == ["agents", str(tree / "agents" / "__init__.py")], lines[0]  # really the reference's code

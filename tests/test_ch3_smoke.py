@@ -4,7 +4,7 @@ import subprocess
 
 import pytest
 
-from tests.conftest import ROOT, harness_cmd
+from tests.conftest import ROOT, harness_cmd, slack
 from tests.figure_checks import assert_figure
 
 pytestmark = pytest.mark.slow
@@ -12,7 +12,7 @@ pytestmark = pytest.mark.slow
 
 def test_reproduce_ch3_smoke(tmp_path):
     p = subprocess.run(harness_cmd("run", "ch3", "--profile", "smoke", "--results", str(tmp_path), "--no-progress"),
-                       capture_output=True, text=True, cwd=ROOT, timeout=1800)  # 48 jobs: ~5 min idle, 14.5 min seen beside two sweeps
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(1800))  # 48 jobs: ~5 min idle, 14.5 min seen beside two sweeps
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     assert "failed 0" in p.stdout
     out = tmp_path / "smoke" / "ch3"
@@ -29,5 +29,5 @@ def test_reproduce_ch3_smoke(tmp_path):
     assert "Lemma 3.8 contradicted" in report  # the finding is computed, not copied: see fig_3_1_3_2
     # the rerun skips every complete record
     p2 = subprocess.run(harness_cmd("run", "ch3", "--profile", "smoke", "--results", str(tmp_path), "--no-report"),
-                        capture_output=True, text=True, cwd=ROOT, timeout=300)
+                        capture_output=True, text=True, cwd=ROOT, timeout=slack(300))
     assert p2.returncode == 0 and "done 0," in p2.stdout and "failed 0" in p2.stdout

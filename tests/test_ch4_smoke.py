@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from reproductions.ch4 import common as C  # noqa: E402
-from tests.conftest import ROOT, harness_cmd
+from tests.conftest import ROOT, harness_cmd, slack
 from tests.figure_checks import assert_figure  # noqa: E402
 
 IDS = ("Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", "Terminations", "Smoothness", "Narrowness")
@@ -208,7 +208,7 @@ def test_throughput_bad_input_is_one_line_naming_the_value(argv, named, capsys):
 @pytest.mark.slow
 def test_reproduce_ch4_smoke(tmp_path):
     p = subprocess.run(harness_cmd("run", "ch4", "--profile", "smoke", "--results", str(tmp_path), "--no-progress"),
-                       capture_output=True, text=True, cwd=ROOT, timeout=600)
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(600))
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     assert "failed 0" in p.stdout
     out = tmp_path / "smoke" / "ch4"

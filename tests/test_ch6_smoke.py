@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import ROOT, harness_cmd
+from tests.conftest import ROOT, harness_cmd, slack
 from tests.figure_checks import assert_figure
 from tests.helpers import assert_rerun_skips_everything
 
@@ -29,7 +29,7 @@ def test_reproduce_ch6_smoke(tmp_path):
     data = _data_dir()
     env = {**os.environ, "AZIZ_DATA_DIR": str(data), "OMP_NUM_THREADS": "1"}
     p = subprocess.run(harness_cmd("run", "ch6", "--profile", "smoke", "--results", str(tmp_path), "--no-progress",
-                                   "--no-report"), capture_output=True, text=True, cwd=ROOT, timeout=600, env=env)
+                                   "--no-report"), capture_output=True, text=True, cwd=ROOT, timeout=slack(600), env=env)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     assert "failed 0" in p.stdout
 
@@ -54,7 +54,7 @@ def test_reproduce_ch6_smoke(tmp_path):
             assert len(alpha) == m["n_learners"] and abs(sum(alpha) - 1) < 1e-6, job.name
 
     p = subprocess.run(harness_cmd("report", "ch6", "--profile", "smoke", "--results", str(tmp_path)),
-                       capture_output=True, text=True, cwd=ROOT, timeout=300, env=env)
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(300), env=env)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     out = tmp_path / "smoke" / "ch6"
     report = (out / "REPORT.md").read_text()

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tests.conftest import ROOT, harness_cmd
+from tests.conftest import ROOT, harness_cmd, slack
 from tests.figure_checks import assert_figure  # noqa: E402
 from tests.helpers import assert_rerun_skips_everything
 
@@ -31,7 +31,7 @@ def test_reproduce_ch7_smoke(tmp_path):
     data = _data_dir()
     env = {**os.environ, "AZIZ_DATA_DIR": str(data), "OMP_NUM_THREADS": "1"}
     p = subprocess.run(harness_cmd("run", "ch7", "--profile", "smoke", "--results", str(tmp_path), "--no-progress",
-                                   "--no-report"), capture_output=True, text=True, cwd=ROOT, timeout=300, env=env)
+                                   "--no-report"), capture_output=True, text=True, cwd=ROOT, timeout=slack(300), env=env)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     assert "failed 0" in p.stdout
 
@@ -63,7 +63,7 @@ def test_reproduce_ch7_smoke(tmp_path):
             assert m["n_parameters"] > m["base_learner_parameters"], job.name
 
     p = subprocess.run(harness_cmd("report", "ch7", "--profile", "smoke", "--results", str(tmp_path)),
-                       capture_output=True, text=True, cwd=ROOT, timeout=300, env=env)
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(300), env=env)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     out = tmp_path / "smoke" / "ch7"
     report = (out / "REPORT.md").read_text()

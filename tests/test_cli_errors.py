@@ -10,7 +10,7 @@ import pytest
 
 from harness.cli import main
 from harness.records import Record, write_json_atomic
-from tests.conftest import ROOT, harness_cmd
+from tests.conftest import ROOT, harness_cmd, slack
 
 
 def _tree_digest(root):
@@ -103,7 +103,7 @@ def test_a_bad_shared_value_is_caught_by_dry_run(tmp_path, monkeypatch, capsys):
 def test_real_process_exit_status(results):
     before = _tree_digest(results)
     p = subprocess.run(harness_cmd("run", "tch/basic", "--profile", "quick", "--results", str(results)),
-                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(120))
     assert p.returncode == 2
     assert p.stderr.strip() == "error: unknown profile of tch/basic: 'quick' (accepted: smoke)"
     assert _tree_digest(results) == before

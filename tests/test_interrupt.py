@@ -16,14 +16,15 @@ import pytest
 from harness.config import jobs_for
 from harness.records import LOCK, Record, read_json
 from harness.rl import STOP_HOOK_ENV, STOP_MARKER
-from tests.conftest import ROOT, harness_cmd
+from tests.conftest import ROOT, harness_cmd, slack
 
 pytestmark = pytest.mark.slow
 
 
 def _wait_for(path, timeout=240):
-    """Wait until the hook's marker exists: an event, not a guess at a duration."""
-    deadline = time.monotonic() + timeout
+    """Wait until the hook's marker exists: an event, not a guess at a duration (``timeout`` is the
+    reference machine's, scaled by :func:`tests.conftest.slack`)."""
+    deadline = time.monotonic() + slack(timeout)
     while not path.exists():
         assert time.monotonic() < deadline, f"{path} never appeared"
         time.sleep(0.1)
@@ -91,7 +92,7 @@ def test_workers_die_with_the_sweep_and_the_rerun_resumes(tmp_path):
     finally:
         os.killpg(proc.pid, signal.SIGKILL) if proc.poll() is None else None
     p = subprocess.run(harness_cmd("run", "tch/resume", "--profile", "smoke", "--results", str(tmp_path), "--no-progress",
-                                   "--no-report"), cwd=ROOT, capture_output=True, text=True, timeout=600)
+                                   "--no-report"), cwd=ROOT, capture_output=True, text=True, timeout=slack(600))
     assert p.returncode == 0, p.stdout + p.stderr
     assert recs["sac"].summary()["metrics"]["resumed_from_step"] == 500
     assert recs["td3"].state() == "complete"
@@ -110,7 +111,7 @@ def test_jobs_running_elsewhere_make_the_sweep_fail_and_say_so(tmp_path):
         locks.append(fh)
     try:
         p = subprocess.run(harness_cmd("run", "tch/basic", "--profile", "smoke", "--results", str(tmp_path), "--workers", "2",
-                                       "--no-progress", "--no-report"), cwd=ROOT, capture_output=True, text=True, timeout=300)
+                                       "--no-progress", "--no-report"), cwd=ROOT, capture_output=True, text=True, timeout=slack(300))
     finally:
         for fh in locks:
             fh.close()

@@ -20,7 +20,7 @@ from harness.errors import ConfigError
 from harness.records import Record, read_json
 from harness.rl import BEST_NORMALIZE_FILE, NORMALIZE_FILE, STOP_HOOK_ENV, normalized_env
 from harness.search import draw_trials
-from tests.conftest import ROOT, harness_cmd
+from tests.conftest import ROOT, harness_cmd, slack
 
 
 def test_the_accepted_options_are_vecnormalize_parameters():
@@ -96,7 +96,7 @@ def test_a_normalized_job_checkpoints_its_statistics_and_resumes_from_them(tmp_p
     cmd = harness_cmd("run", "tch/normalize", "--profile", "smoke", "--results", str(tmp_path), "--workers", "1",
                       "--no-progress", "--no-report")
     first = subprocess.run(cmd, cwd=ROOT, env={**os.environ, STOP_HOOK_ENV: "ppo_norm:256:raise"},
-                           capture_output=True, text=True, timeout=300)
+                           capture_output=True, text=True, timeout=slack(300))
     assert first.returncode != 0, first.stdout + first.stderr  # the job stopped itself after its checkpoint
     latest = read_json(rec.checkpoint_dir / "latest.json")
     assert latest["step"] == 256
@@ -105,7 +105,7 @@ def test_a_normalized_job_checkpoints_its_statistics_and_resumes_from_them(tmp_p
     # every training observation so far went into the statistics: 256 steps and the resets' observations
     assert 256 <= saved.obs_rms.count <= 256 + 8
 
-    second = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    second = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=slack(300))
     assert second.returncode == 0, second.stdout + second.stderr
     s = rec.summary()
     assert s["status"] == "done" and s["metrics"]["resumed_from_step"] == 256

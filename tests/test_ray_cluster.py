@@ -23,6 +23,7 @@ from harness.config import jobs_for
 from harness.executors import connect_ray, run_jobs
 from harness.records import Record, read_json
 from harness.rl import STOP_HOOK_ENV, STOP_MARKER, STOP_RELEASE
+from tests.conftest import slack
 from tests.helpers import curve_without_times, metrics_without_times
 
 ray = pytest.importorskip("ray")
@@ -135,7 +136,7 @@ def test_two_node_sweep_survives_losing_its_worker_node(tmp_path, monkeypatch):
         for job in jobs:  # let the held job go on, and the queued ones pass their step 200
             job.record_dir(root).mkdir(parents=True, exist_ok=True)
             (job.record_dir(root) / STOP_RELEASE).touch()
-        sweep.join(timeout=1200)
+        sweep.join(timeout=slack(1200))
         assert not sweep.is_alive()
     finally:
         ray.shutdown()

@@ -15,7 +15,7 @@ import pytest
 from harness.config import jobs_for
 from harness.records import Record, read_json
 from harness.rl import STOP_HOOK_ENV, STOP_MARKER
-from tests.conftest import ROOT, harness_cmd
+from tests.conftest import ROOT, harness_cmd, slack
 
 pytestmark = pytest.mark.slow
 
@@ -47,7 +47,7 @@ def test_sigkill_then_rerun_resumes(tmp_path):
     assert [r["step"] for r in rows_before] == [250, 500, 750, 1000]
     frozen = {p.name: p.read_bytes() for p in short.path.iterdir() if p.is_file()}
 
-    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=slack(300))
     assert p.returncode == 0, p.stdout + p.stderr
     assert "summary: done 1, skipped 1, failed 0" in p.stdout
     # the complete record did not change, byte for byte
@@ -76,7 +76,7 @@ def test_a_worker_that_dies_is_replaced_and_its_job_resumed(tmp_path):
     long = Record(next(j for j in jobs if j.algorithm == "td3").record_dir(tmp_path))
     p = subprocess.run(harness_cmd("run", "tch/resume", "--profile", "smoke", "--results", str(tmp_path), "--workers", "2",
                                    "--no-progress", "--no-report"),
-                       cwd=ROOT, env={**os.environ, STOP_HOOK_ENV: "td3:1000:exit"}, capture_output=True, text=True, timeout=600)
+                       cwd=ROOT, env={**os.environ, STOP_HOOK_ENV: "td3:1000:exit"}, capture_output=True, text=True, timeout=slack(600))
     assert p.returncode == 0, p.stdout + p.stderr
     died = read_json(long.path / STOP_MARKER)
     s = long.summary()
@@ -93,7 +93,7 @@ def test_a_resumed_ppo_job_keeps_its_rollout_boundaries(tmp_path):
     rec = Record(ppo.record_dir(tmp_path))
     p = subprocess.run(harness_cmd("run", "tch/basic", "--profile", "smoke", "--results", str(tmp_path), "--workers", "2",
                                    "--no-progress", "--no-report"),
-                       cwd=ROOT, env={**os.environ, STOP_HOOK_ENV: "ppo:200:exit"}, capture_output=True, text=True, timeout=600)
+                       cwd=ROOT, env={**os.environ, STOP_HOOK_ENV: "ppo:200:exit"}, capture_output=True, text=True, timeout=slack(600))
     assert p.returncode == 0, p.stdout + p.stderr
     died = read_json(rec.path / STOP_MARKER)
     assert died["step"] == 256

@@ -8,7 +8,7 @@ import pytest
 from harness.config import jobs_for
 from harness.records import Record
 from harness.runner import run_job
-from tests.conftest import ROOT, harness_cmd
+from tests.conftest import ROOT, harness_cmd, slack
 from tests.helpers import curve_without_times, metrics_without_times
 
 pytestmark = pytest.mark.slow
@@ -51,7 +51,7 @@ def test_summary_contents(tmp_path):
 
 def test_failing_job_is_recorded_and_sweep_goes_on(tmp_path):
     p = subprocess.run(harness_cmd("run", "tch/failing", "--profile", "smoke", "--results", str(tmp_path), "--workers", "2"),
-                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(300))
     assert p.returncode == 1, p.stdout + p.stderr
     assert "summary: done 1, skipped 0, failed 1" in p.stdout
     assert "FAILED tch/failing sac FailingPendulum-v0 seed 0: RuntimeError: simulated crash at env step 150" in p.stderr
@@ -66,7 +66,7 @@ def test_failing_job_is_recorded_and_sweep_goes_on(tmp_path):
     done = next(j for j in jobs if j.env == "Pendulum-v1")
     before = Record(done.record_dir(tmp_path)).summary_path.read_bytes()
     p2 = subprocess.run(harness_cmd("run", "tch/failing", "--profile", "smoke", "--results", str(tmp_path), "--no-report"),
-                        capture_output=True, text=True, cwd=ROOT, timeout=300)
+                        capture_output=True, text=True, cwd=ROOT, timeout=slack(300))
     assert p2.returncode == 1 and "skipped 1" in p2.stdout
     assert Record(done.record_dir(tmp_path)).summary_path.read_bytes() == before
     old = list(Record(done.record_dir(tmp_path)).path.parent.glob("sac__FailingPendulum*/summary.failed-*.json"))
@@ -77,11 +77,11 @@ def test_status_and_dry_run(tmp_path):
     _, jobs = jobs_for("tch/basic", "smoke")
     run_job(jobs[0], tmp_path)
     p = subprocess.run(harness_cmd("status", "tch/basic", "--profile", "smoke", "--results", str(tmp_path)),
-                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(120))
     assert p.returncode == 0
     assert "total: complete 1, missing 3 of 4" in p.stdout
     p = subprocess.run(harness_cmd("run", "tch", "--profile", "smoke", "--dry-run", "--results", str(tmp_path)),
-                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(120))
     assert p.returncode == 0
     n = len(jobs_for("tch", "smoke")[1])  # every experiment of the test chapter
     assert n > 10 and f"tch @ smoke: {n} jobs (1 complete, {n - 1} to run)" in p.stdout and "estimated time:" in p.stdout
@@ -106,7 +106,7 @@ def test_task_jobs(tmp_path):
 
 def test_diverging_cdsac_is_a_failed_record_naming_the_step(tmp_path):
     p = subprocess.run(harness_cmd("run", "tch/diverging", "--profile", "smoke", "--results", str(tmp_path), "--no-report"),
-                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+                       capture_output=True, text=True, cwd=ROOT, timeout=slack(300))
     assert p.returncode == 1, p.stdout + p.stderr
     assert "failed 1" in p.stdout
     (job,) = jobs_for("tch/diverging", "smoke")[1]
