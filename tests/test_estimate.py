@@ -9,9 +9,10 @@ from harness.config import jobs_for
 from harness.estimate import DEFAULT_STEPS_PER_S, JOB_OVERHEAD_S, RANDOM_STEPS_PER_S, estimate, job_seconds
 
 
-def _crossq_smoke_job():
+def _tqc_smoke_job():
+    # the slowest table rate among the smoke jobs that take it (CrossQ's smoke gives its own)
     _, jobs = jobs_for("ch3/matrix", "smoke")
-    return next(j for j in jobs if j.config["algo"] == "crossq" and j.env == "Hopper-v4")
+    return next(j for j in jobs if j.config["algo"] == "tqc" and j.env == "Hopper-v4")
 
 
 def _with_learning_starts(job, value):
@@ -20,9 +21,9 @@ def _with_learning_starts(job, value):
 
 
 def test_random_warm_up_steps_are_counted_at_env_speed():
-    job = _crossq_smoke_job()
+    job = _tqc_smoke_job()
     steps = job.config["total_timesteps"]
-    rate = DEFAULT_STEPS_PER_S["crossq"]
+    rate = DEFAULT_STEPS_PER_S["tqc"]
     none, half, all_ = (job_seconds(_with_learning_starts(job, ls), {}) for ls in (0, steps // 2, 10 * steps))
     # the half of the steps taken before learning_starts cost env time instead of learning time
     assert none - half == pytest.approx((steps // 2) * (1 / rate - 1 / RANDOM_STEPS_PER_S))
@@ -33,8 +34,8 @@ def test_random_warm_up_steps_are_counted_at_env_speed():
 
 def test_measured_rates_are_taken_as_they_are():
     # a record's measured steps/s already holds its warm-up: nothing is taken off it
-    job = _crossq_smoke_job()
-    measured = {("crossq", "Hopper-v4"): 50.0}
+    job = _tqc_smoke_job()
+    measured = {("tqc", "Hopper-v4"): 50.0}
     for ls in (0, 200):
         j = _with_learning_starts(job, ls)
         assert job_seconds(j, measured) == pytest.approx(job_seconds(job, measured))

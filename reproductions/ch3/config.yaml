@@ -298,9 +298,14 @@ experiments:
           ddpg: {learning_starts: 200}
           ppo: {n_steps: 200, batch_size: 50}
           tqc: {learning_starts: 200}
-          crossq: {learning_starts: 200}
+          # the quick profile's (256, 256) critics, not the paper's 2048: 200 learning steps of the paper's
+          # width took 150-180 s a job on the reference machine, most of the smoke's time, for nothing
+          # the smoke checks
+          crossq: {learning_starts: 200, policy_kwargs: {net_arch: {pi: [256, 256], qf: [256, 256]}}}
           dsact: {learning_starts: 200}
           sql: {learning_starts: 200}
+        # CrossQ at (256, 256) critics (the table's rate is the paper's width)
+        estimated_steps_per_s: {crossq: 45}
       # Reduced budget: C-DSAC against SAC on two tasks (Hopper, where the thesis has C-DSAC faster, and
       # HalfCheetah, where it has SAC ahead), 3 seeds, 50k steps (5 % of the thesis's 1M).
       # The peers CrossQ, DSAC-T and SQL beside them (issue 14), with two changes for the budget: learning
