@@ -1,7 +1,8 @@
 """Time estimates for a sweep, printed before it starts.
 
 Throughput comes first from complete records of the same algorithm and env (measured here or
-wherever the records came from), then from the profile's ``estimated_steps_per_s``, then from the
+wherever the records came from, rescaled to this machine's speed where the record holds its
+machine's speed probe), then from the profile's ``estimated_steps_per_s``, then from the
 table below: env steps per second of one job on one core of the reference machine (2-core x86_64,
 torch 2.13 CPU, one torch thread), measured with ``make bench`` and the sweeps of chapter 3.
 """
@@ -27,9 +28,15 @@ JOB_OVERHEAD_S = 6.0
 RANDOM_STEPS_PER_S = 1000.0
 
 
-def measured_steps_per_s(jobs: list[Job], results_root: Path) -> dict[tuple[str, str], float]:
+def measured_steps_per_s(jobs: list[Job], results_root: Path, probe_now: float | None = None) -> dict[tuple[str, str], float]:
     """Mean measured steps/s per (algo, env) among complete RL records of these experiments, and
-    mean seconds per (method, data set) among complete task records."""
+    mean seconds per (method, data set) among complete task records.
+
+    A record that holds its machine's speed probe (``host.speed_probe_s``) is rescaled to this
+    machine's: its rate times ``its probe / probe_now`` (``probe_now`` defaults to
+    :func:`harness.versions.speed_probe`, taken once and only if some record has a probe). Records from
+    before the probe are taken as they are.
+    """
     seen: dict[tuple[str, str], list[float]] = {}
     dirs = {job.record_dir(results_root).parent for job in jobs}
     for d in dirs:
@@ -37,13 +44,22 @@ def measured_steps_per_s(jobs: list[Job], results_root: Path) -> dict[tuple[str,
             summary = Record(sub.parent).summary()
             if not summary or summary.get("status") != "done":
                 continue
+            host = summary.get("host") if isinstance(summary.get("host"), dict) else {}
+            probe = host.get("speed_probe_s")
+            factor = 1.0  # this machine's time over the record's machine's
+            if isinstance(probe, (int, float)) and probe > 0:
+                if probe_now is None:
+                    from harness.versions import speed_probe
+
+                    probe_now = speed_probe()
+                factor = probe_now / float(probe)
             if summary.get("kind") == "task":  # task jobs: measured seconds per job
-                seen.setdefault((summary["algorithm"], summary["env"]), []).append(float(summary.get("wall_time_s") or 0.0))
+                seen.setdefault((summary["algorithm"], summary["env"]), []).append(float(summary.get("wall_time_s") or 0.0) * factor)
                 continue
             steps_per_s = (summary.get("metrics") or {}).get("steps_per_s")
             if steps_per_s:
                 key = (summary["config"]["algo"], summary["config"]["env_id"])
-                seen.setdefault(key, []).append(float(steps_per_s))
+                seen.setdefault(key, []).append(float(steps_per_s) / factor)
     return {k: sum(v) / len(v) for k, v in seen.items()}
 
 

@@ -48,3 +48,25 @@ def test_longest_job_first_onto_the_least_loaded_worker():
     wall2, cpu2 = estimate(jobs, results_root=Path("/nonexistent"), workers=2)
     assert cpu1 == pytest.approx(sum(costs)) == pytest.approx(cpu2) and wall1 == pytest.approx(cpu1)
     assert max(costs) <= wall2 < cpu2 and wall2 >= cpu2 / 2
+
+
+def test_measured_rates_are_rescaled_to_this_machines_speed_probe(tmp_path):
+    from harness.estimate import measured_steps_per_s
+    from harness.records import Record, write_json_atomic
+
+    _, jobs = jobs_for("tch/basic", "smoke")
+    sac = [j for j in jobs if j.algorithm == "sac"]
+    key = (sac[0].config["algo"], sac[0].config["env_id"])
+
+    def done(job, seed, steps_per_s, host):
+        rec = Record(dataclasses.replace(job, seed=seed).record_dir(tmp_path))
+        write_json_atomic(rec.summary_path, {**job.to_dict(), "seed": seed, "status": "done", "host": host,
+                                             "metrics": {"steps_per_s": steps_per_s}})
+
+    # a record from before the probe: taken as it is, and no probe is taken here
+    done(sac[0], 0, 40.0, {"hostname": "vm"})
+    assert measured_steps_per_s(jobs, tmp_path, probe_now=None) == {key: 40.0}
+    # one made on a machine twice as fast as this one (its probe took half the time): half its rate here
+    done(sac[0], 1, 80.0, {"hostname": "vm", "speed_probe_s": 0.01})
+    assert measured_steps_per_s(jobs, tmp_path, probe_now=0.02) == {key: pytest.approx((40.0 + 40.0) / 2)}
+    assert measured_steps_per_s(jobs, tmp_path, probe_now=0.01) == {key: pytest.approx((40.0 + 80.0) / 2)}
