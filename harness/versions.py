@@ -78,18 +78,19 @@ def _cpuinfo() -> dict[str, str]:
 
 
 def speed_probe(repeats: int = 5) -> float:
-    """Seconds for a fixed single-threaded Python workload, the best of ``repeats``.
+    """CPU seconds for a fixed single-threaded Python workload, the best of ``repeats``; lower is faster.
 
     Wall-clock comparisons (chapter 4's figures are over wall-clock hours) are only fair between records
     made on machines of the same speed; the CPU model does not say that (the same model name has run
-    Hopper SAC at 56 and at 15 steps/s here). The probe is taken once when a job starts, so it also
-    sees whatever else was running then; lower is faster.
+    Hopper SAC at 56 and at 15 steps/s here). The probe is taken once when a job starts. It counts the
+    process's CPU time, not wall time, so other processes sharing the cores do not inflate it: it
+    measures the core, not how busy the machine was.
     """
     best = float("inf")
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         sum(i * i for i in range(200_000))
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.process_time() - t0)
     return best
 
 
