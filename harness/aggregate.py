@@ -79,7 +79,7 @@ def load_records(results_root: Path, profile: str, chapter: str, experiment: str
             "wall_time_s": _job_wall_time(meta),
             "git_commit": meta.get("git_commit"),
             # how fast the machine was when the (last) attempt started; None before records held it
-            "speed_probe_s": (meta.get("host") or {}).get("speed_probe_s") if isinstance(meta.get("host"), dict) else None,
+            "cpu_probe_s": (meta.get("host") or {}).get("cpu_probe_s") if isinstance(meta.get("host"), dict) else None,
             "path": str(d),
         }
         for k, v in (meta.get("metrics") or {}).items():

@@ -32,7 +32,7 @@ def measured_steps_per_s(jobs: list[Job], results_root: Path, probe_now: float |
     """Mean measured steps/s per (algo, env) among complete RL records of these experiments, and
     mean seconds per (method, data set) among complete task records.
 
-    A record that holds its machine's speed probe (``host.speed_probe_s``) is rescaled to this
+    A record that holds its machine's speed probe (``host.cpu_probe_s``) is rescaled to this
     machine's: its rate times ``its probe / probe_now`` (``probe_now`` defaults to
     :func:`harness.versions.speed_probe`, taken once and only if some record has a probe). Records from
     before the probe are taken as they are.
@@ -45,7 +45,7 @@ def measured_steps_per_s(jobs: list[Job], results_root: Path, probe_now: float |
             if not summary or summary.get("status") != "done":
                 continue
             host = summary.get("host") if isinstance(summary.get("host"), dict) else {}
-            probe = host.get("speed_probe_s")
+            probe = host.get("cpu_probe_s")
             factor = 1.0  # this machine's time over the record's machine's
             if isinstance(probe, (int, float)) and probe > 0:
                 if probe_now is None:

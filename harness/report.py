@@ -198,21 +198,21 @@ SPEED_SPREAD = 1.5
 
 
 def machine_speed(records) -> list[str]:
-    """A line on how fast the records' machines were (``speed_probe_s``, see
+    """A line on how fast the records' machines were (``cpu_probe_s``, see
     :func:`harness.versions.speed_probe`), in bold when the fastest and slowest probes are more than
     :data:`SPEED_SPREAD` apart; nothing when no record holds a probe."""
     import numpy as np
     import pandas as pd
 
-    if records.empty or "speed_probe_s" not in records:
+    if records.empty or "cpu_probe_s" not in records:
         return []
-    probes = pd.to_numeric(records["speed_probe_s"], errors="coerce")
+    probes = pd.to_numeric(records["cpu_probe_s"], errors="coerce")
     have = probes[(probes > 0) & np.isfinite(probes)]
     if have.empty:
         return []
     lo, med, hi = float(have.min()), float(have.median()), float(have.max())
     older = len(records) - len(have)
-    text = (f"Machine speed when each attempt started (`speed_probe_s`, a fixed Python workload; lower is faster): "
+    text = (f"Machine speed when each attempt started (`cpu_probe_s`, a fixed Python workload's CPU seconds; lower is faster): "
             f"median {med:.3f} s, from {lo:.3f} to {hi:.3f} s over {len(have)} record{'s' if len(have) != 1 else ''}"
             + (f" ({older} older record{'s' if older != 1 else ''} without the probe)" if older else "") + ".")
     if hi / lo > SPEED_SPREAD:

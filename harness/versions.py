@@ -84,7 +84,8 @@ def speed_probe(repeats: int = 5) -> float:
     made on machines of the same speed; the CPU model does not say that (the same model name has run
     Hopper SAC at 56 and at 15 steps/s here). The probe is taken once when a job starts. It counts the
     process's CPU time, not wall time, so other processes sharing the cores do not inflate it: it
-    measures the core, not how busy the machine was.
+    measures the core, not how busy the machine was. (Records of 2026-12-21 made before this was
+    so hold a wall-time version as ``host.speed_probe_s``, read by nothing: it rose with the load.)
     """
     best = float("inf")
     for _ in range(repeats):
@@ -104,5 +105,5 @@ def host() -> dict[str, object]:
         "cpu_model": cpu.get("model name") or platform.processor() or None,
         "cpu_mhz": float(cpu["cpu MHz"]) if cpu.get("cpu MHz", "").replace(".", "", 1).isdigit() else None,
         "logical_cpus": os.cpu_count(),
-        "speed_probe_s": round(speed_probe(), 5),
+        "cpu_probe_s": round(speed_probe(), 5),
     }

@@ -67,6 +67,6 @@ def test_measured_rates_are_rescaled_to_this_machines_speed_probe(tmp_path):
     done(sac[0], 0, 40.0, {"hostname": "vm"})
     assert measured_steps_per_s(jobs, tmp_path, probe_now=None) == {key: 40.0}
     # one made on a machine twice as fast as this one (its probe took half the time): half its rate here
-    done(sac[0], 1, 80.0, {"hostname": "vm", "speed_probe_s": 0.01})
+    done(sac[0], 1, 80.0, {"hostname": "vm", "cpu_probe_s": 0.01})
     assert measured_steps_per_s(jobs, tmp_path, probe_now=0.02) == {key: pytest.approx((40.0 + 40.0) / 2)}
     assert measured_steps_per_s(jobs, tmp_path, probe_now=0.01) == {key: pytest.approx((40.0 + 80.0) / 2)}

@@ -42,11 +42,11 @@ def test_claims_page_has_one_row_per_claim_and_a_column_per_profile(tmp_path, mo
 def test_provenance_says_how_fast_the_machines_were_and_warns_when_they_differ(monkeypatch, tmp_path):
     monkeypatch.setattr(report, "dirty_files", lambda ignore=None: [])
     older = pd.DataFrame({"git_commit": ["abc", "abc"]})  # records from before the probe: no line at all
-    assert not any("speed_probe_s" in ln for ln in report.provenance(older, "ch9", "quick", tmp_path))
-    alike = pd.DataFrame({"git_commit": ["abc"] * 4, "speed_probe_s": [0.010, 0.012, 0.011, None]})
+    assert not any("cpu_probe_s" in ln for ln in report.provenance(older, "ch9", "quick", tmp_path))
+    alike = pd.DataFrame({"git_commit": ["abc"] * 4, "cpu_probe_s": [0.010, 0.012, 0.011, None]})
     text = "\n".join(report.provenance(alike, "ch9", "quick", tmp_path))
     assert "median 0.011 s, from 0.010 to 0.012 s over 3 records (1 older record without the probe)." in text
     assert "**" not in text
-    mixed = pd.DataFrame({"git_commit": ["abc"] * 3, "speed_probe_s": [0.010, 0.011, 0.040]})
+    mixed = pd.DataFrame({"git_commit": ["abc"] * 3, "cpu_probe_s": [0.010, 0.011, 0.040]})
     text = "\n".join(report.provenance(mixed, "ch9", "quick", tmp_path))
     assert "**The slowest machine took 4.0× the fastest's time" in text

@@ -40,7 +40,7 @@ def test_summary_contents(tmp_path):
         assert s["versions"][pkg]
     assert "hostname" in s["host"] and s["wall_time_s"] > 0 and s["git_commit"]
     # what the machine was: wall-clock comparisons hold only between machines of one speed
-    assert s["host"]["logical_cpus"] >= 1 and 0 < s["host"]["speed_probe_s"] < 60
+    assert s["host"]["logical_cpus"] >= 1 and 0 < s["host"]["cpu_probe_s"] < 60
     m = s["metrics"]
     assert m["total_timesteps"] >= 400 and m["n_eval_points"] >= 2
     assert m["best_eval_return"] >= m["final_eval_return"] - 1e-9
