@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from harness.records import Record, read_csv, read_json
+from harness.versions import recorded_probe
 
 DEFAULT_REPS = 2000
 DEFAULT_SEED = 0
@@ -79,7 +80,7 @@ def load_records(results_root: Path, profile: str, chapter: str, experiment: str
             "wall_time_s": _job_wall_time(meta),
             "git_commit": meta.get("git_commit"),
             # how fast the machine was when the (last) attempt started; None before records held it
-            "cpu_probe_s": (meta.get("host") or {}).get("cpu_probe_s") if isinstance(meta.get("host"), dict) else None,
+            "cpu_probe_s": recorded_probe(meta),
             "path": str(d),
         }
         for k, v in (meta.get("metrics") or {}).items():

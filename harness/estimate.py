@@ -13,6 +13,7 @@ from pathlib import Path
 
 from harness.config import Job
 from harness.records import Record
+from harness.versions import recorded_probe, speed_probe
 
 # steps/s on Hopper-v4 (one core, updates included); heavier envs are scaled by ENV_FACTOR.
 # dsact, sql: chapter 3's quick records (66 and 81 steps/s beside a second job); crossq: the paper's
@@ -44,15 +45,12 @@ def measured_steps_per_s(jobs: list[Job], results_root: Path, probe_now: float |
             summary = Record(sub.parent).summary()
             if not summary or summary.get("status") != "done":
                 continue
-            host = summary.get("host") if isinstance(summary.get("host"), dict) else {}
-            probe = host.get("cpu_probe_s")
+            probe = recorded_probe(summary)
             factor = 1.0  # this machine's time over the record's machine's
-            if isinstance(probe, (int, float)) and probe > 0:
+            if probe is not None:
                 if probe_now is None:
-                    from harness.versions import speed_probe
-
                     probe_now = speed_probe()
-                factor = probe_now / float(probe)
+                factor = probe_now / probe
             if summary.get("kind") == "task":  # task jobs: measured seconds per job
                 seen.setdefault((summary["algorithm"], summary["env"]), []).append(float(summary.get("wall_time_s") or 0.0) * factor)
                 continue

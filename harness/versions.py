@@ -95,6 +95,15 @@ def speed_probe(repeats: int = 5) -> float:
     return best
 
 
+def recorded_probe(summary: dict | None) -> float | None:
+    """The ``host.cpu_probe_s`` a record's summary holds, or None (no summary, an older record, a bad value)."""
+    host = (summary or {}).get("host")
+    probe = host.get("cpu_probe_s") if isinstance(host, dict) else None
+    if isinstance(probe, bool) or not isinstance(probe, (int, float)) or not probe > 0:
+        return None
+    return float(probe)
+
+
 def host() -> dict[str, object]:
     cpu = _cpuinfo()
     return {
