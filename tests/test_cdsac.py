@@ -10,13 +10,10 @@ import numpy as np
 import pytest
 import torch as th
 from scipy import special
-from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
-from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.evaluation import evaluate_policy
-from stable_baselines3.common.monitor import Monitor
 
 from agents.cdsac import CDSAC, CDSACPolicy, DivergenceError
 from agents.cdsac.losses import cramer_gaussian, cramer_gaussian_grid
+from tests import sb3_checks as checks
 
 th.set_num_threads(1)
 
@@ -25,10 +22,7 @@ SMALL = {"net_arch": {"pi": [32, 32], "qf": [32, 31]}}
 
 def small_model(env="Pendulum-v1", **kwargs) -> CDSAC:
     kwargs.setdefault("policy_kwargs", SMALL)
-    kwargs.setdefault("learning_starts", 50)
-    kwargs.setdefault("batch_size", 32)
-    kwargs.setdefault("seed", 0)
-    return CDSAC("MlpPolicy", env, **kwargs)
+    return checks.small(CDSAC, env, **kwargs)
 
 
 def short_pendulum(n_steps: int = 50) -> gym.Env:
@@ -41,18 +35,7 @@ def test_learns_pendulum_within_10k_steps():
 
     The thesis's networks and α = 0.2 (Tables 3.1/3.2); with seed 0 this passes at the first evaluation.
     """
-    model = CDSAC("MlpPolicy", "Pendulum-v1", learning_starts=1000, ent_coef=0.2, seed=0)
-    eval_env = Monitor(gym.make("Pendulum-v1"))
-    eval_env.reset(seed=1)
-    returns = []
-    model.learn(3000)
-    while model.num_timesteps < 10_000:
-        model.learn(1000, reset_num_timesteps=False)
-        mean_return, _ = evaluate_policy(model, eval_env, n_eval_episodes=5, deterministic=True)
-        returns.append((model.num_timesteps, round(mean_return)))
-        if mean_return > -400:
-            break
-    assert returns[-1][1] > -400, f"(steps, mean return) after each evaluation: {returns}"
+    checks.assert_learns_pendulum(CDSAC("MlpPolicy", "Pendulum-v1", learning_starts=1000, ent_coef=0.2, seed=0), first=3000, budget=10_000)
 
 
 def test_critic_returns_stacked_mean_and_bounded_std():
@@ -86,16 +69,12 @@ def test_twin_critics_are_independent_networks():
 
 
 def test_same_seed_gives_identical_parameters():
-    def parameters():
-        model = small_model(seed=3)
+    def parameters(seed):
+        model = small_model(seed=seed)
         model.learn(250)
         return model.policy.state_dict()
 
-    first, second = parameters(), parameters()
-    assert first.keys() == second.keys()
-    for key in first:
-        assert th.equal(first[key], second[key]), key
-    assert not th.equal(first["critic.z_net.0.weight"], small_model(seed=4).policy.state_dict()["critic.z_net.0.weight"])
+    checks.assert_seed_fixes_parameters(parameters, differing="critic.z_net.0.weight")
 
 
 @pytest.mark.parametrize(
@@ -106,20 +85,10 @@ def test_same_seed_gives_identical_parameters():
 def test_save_load_round_trip(tmp_path, options):
     model = small_model(sigma_min=0.02, sigma_max=500.0, **options)
     model.learn(150)
-    model.save(tmp_path / "model")
-    loaded = CDSAC.load(tmp_path / "model")
-    obs = np.random.default_rng(0).normal(size=(16, 3)).astype(np.float32)
-    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
-    for key in ("cramer", "distributional", "sigma_min", "sigma_max", "grid_points", "grid_bound", "ent_coef"):
-        assert getattr(loaded, key) == getattr(model, key), key
+    loaded = checks.assert_round_trip(model, tmp_path / "model",
+                               ("cramer", "distributional", "sigma_min", "sigma_max", "grid_points", "grid_bound", "ent_coef"))
     constructor = loaded.policy._get_constructor_parameters()
     assert (constructor["distributional"], constructor["sigma_min"], constructor["sigma_max"]) == (model.distributional, 0.02, 500.0)
-    for key, value in model.critic.state_dict().items():
-        assert th.equal(loaded.critic.state_dict()[key], value), key
-    # training goes on from the loaded state
-    loaded.set_env(gym.make("Pendulum-v1"))
-    loaded.learn(60, reset_num_timesteps=False)
-    assert loaded._n_updates > model._n_updates
 
 
 def test_policy_alone_round_trips(tmp_path):
@@ -153,27 +122,8 @@ def test_bad_arguments_raise_clear_errors(kwargs, message):
 
 
 def test_vec_env_callbacks_and_tensorboard(tmp_path):
-    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
-
-    class CountSteps(BaseCallback):
-        calls = 0
-
-        def _on_step(self) -> bool:
-            CountSteps.calls += 1
-            return True
-
-    env = make_vec_env("Pendulum-v1", n_envs=2, seed=0, env_kwargs={"max_episode_steps": 40})
-    model = small_model(env, tensorboard_log=str(tmp_path / "tb"))
-    checkpoints = CheckpointCallback(save_freq=50, save_path=str(tmp_path / "checkpoints"), name_prefix="cdsac")
-    model.learn(240, callback=[checkpoints, CountSteps()], log_interval=1)
-    assert model.num_timesteps == 240
-    assert CountSteps.calls == 120  # one call per vectorised step of both envs
-    assert len(list((tmp_path / "checkpoints").glob("cdsac_*_steps.zip"))) == 2
-    events = list((tmp_path / "tb").rglob("events.out.tfevents.*"))
-    assert events, "no TensorBoard events file"
-    tags = EventAccumulator(str(events[0].parent)).Reload().Tags()["scalars"]
-    for tag in ("train/critic_std", "train/psi_abs", "train/critic_loss", "train/actor_loss", "train/ent_coef"):
-        assert tag in tags, tags
+    checks.assert_vec_env_callbacks_and_tensorboard(
+        small_model, tmp_path, "cdsac", ("train/critic_std", "train/psi_abs", "train/critic_loss", "train/actor_loss", "train/ent_coef"))
 
 
 def test_logs_and_keeps_sigma_psi_samples():

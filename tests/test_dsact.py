@@ -5,17 +5,13 @@ from __future__ import annotations
 import math
 import re
 
-import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
-from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
-from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.evaluation import evaluate_policy
-from stable_baselines3.common.monitor import Monitor
 
 from agents.dsact import DSACT, DSACTPolicy
 from agents.dsact.losses import clipped_target, dsact_critic_loss
+from tests import sb3_checks as checks
 
 th.set_num_threads(1)
 
@@ -24,10 +20,7 @@ SMALL = {"net_arch": [32, 32]}
 
 def small_model(env="Pendulum-v1", **kwargs) -> DSACT:
     kwargs.setdefault("policy_kwargs", SMALL)
-    kwargs.setdefault("learning_starts", 50)
-    kwargs.setdefault("batch_size", 32)
-    kwargs.setdefault("seed", 0)
-    return DSACT("MlpPolicy", env, **kwargs)
+    return checks.small(DSACT, env, **kwargs)
 
 
 def critic_batch(seed: int = 0, batch: int = 64, n_critics: int = 2):
@@ -107,32 +100,16 @@ def test_learns_pendulum_within_12k_steps():
     """
     model = DSACT("MlpPolicy", "Pendulum-v1", learning_starts=1000, learning_rate=3e-4,
                   policy_kwargs={"net_arch": [64, 64]}, seed=0)
-    eval_env = Monitor(gym.make("Pendulum-v1"))
-    eval_env.reset(seed=1)
-    returns = []
-    model.learn(2000)
-    while model.num_timesteps < 12_000:
-        model.learn(1000, reset_num_timesteps=False)
-        mean_return, _ = evaluate_policy(model, eval_env, n_eval_episodes=5, deterministic=True)
-        returns.append((model.num_timesteps, round(mean_return)))
-        if mean_return > -400:
-            break
-    assert returns[-1][1] > -400, f"(steps, mean return) after each evaluation: {returns}"
+    checks.assert_learns_pendulum(model, first=2000, budget=12_000)
 
 
 def test_same_seed_gives_identical_parameters():
     def parameters(seed):
         model = small_model(seed=seed)
         model.learn(200)
-        return model.policy.state_dict(), model.running_std.clone()
+        return {**model.policy.state_dict(), "running_std": model.running_std.clone()}
 
-    (first, b1), (second, b2) = parameters(3), parameters(3)
-    assert first.keys() == second.keys()
-    for key in first:
-        assert th.equal(first[key], second[key]), key
-    assert th.equal(b1, b2)
-    other, _ = parameters(4)
-    assert not th.equal(first["critic.z_net.0.weight"], other["critic.z_net.0.weight"])
+    checks.assert_seed_fixes_parameters(parameters, differing="critic.z_net.0.weight")
 
 
 def test_actor_alpha_and_targets_move_every_policy_delay_updates():
@@ -153,20 +130,12 @@ def test_save_load_round_trip(tmp_path, options):
     model = small_model(policy_delay=1, tau_b=0.05, clip_multiplier=2.5, epsilon_omega=0.2, epsilon_sigma=0.3,
                         policy_kwargs={"net_arch": [16, 16], "sigma_min": 0.01, "sigma_max": 50.0}, **options)
     model.learn(150)
-    model.save(tmp_path / "model")
-    loaded = DSACT.load(tmp_path / "model")
-    obs = np.random.default_rng(0).normal(size=(16, 3)).astype(np.float32)
-    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
-    for key in ("policy_delay", "tau_b", "clip_multiplier", "epsilon_omega", "epsilon_sigma", "ent_coef", "ent_coef_learning_rate"):
-        assert getattr(loaded, key) == getattr(model, key), key
-    assert th.equal(loaded.running_std, model.running_std)
+    loaded = checks.assert_round_trip(
+        model, tmp_path / "model",
+        ("policy_delay", "tau_b", "clip_multiplier", "epsilon_omega", "epsilon_sigma", "ent_coef", "ent_coef_learning_rate"),
+        tensors=("running_std",))
     constructor = loaded.policy._get_constructor_parameters()
     assert (constructor["sigma_min"], constructor["sigma_max"], constructor["net_arch"]) == (0.01, 50.0, [16, 16])
-    for key, value in model.policy.state_dict().items():
-        assert th.equal(loaded.policy.state_dict()[key], value), key
-    loaded.set_env(gym.make("Pendulum-v1"))
-    loaded.learn(60, reset_num_timesteps=False)
-    assert loaded._n_updates > model._n_updates
 
 
 def test_policy_alone_round_trips(tmp_path):
@@ -210,27 +179,9 @@ def test_bad_arguments_raise_clear_errors(kwargs, message):
 
 
 def test_vec_env_callbacks_and_tensorboard(tmp_path):
-    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
-
-    class CountSteps(BaseCallback):
-        calls = 0
-
-        def _on_step(self) -> bool:
-            CountSteps.calls += 1
-            return True
-
-    env = make_vec_env("Pendulum-v1", n_envs=2, seed=0, env_kwargs={"max_episode_steps": 40})
-    model = small_model(env, tensorboard_log=str(tmp_path / "tb"))
-    checkpoints = CheckpointCallback(save_freq=50, save_path=str(tmp_path / "checkpoints"), name_prefix="dsact")
-    model.learn(240, callback=[checkpoints, CountSteps()], log_interval=1)
-    assert model.num_timesteps == 240
-    assert CountSteps.calls == 120  # one call per vectorised step of both envs
-    assert len(list((tmp_path / "checkpoints").glob("dsact_*_steps.zip"))) == 2
-    events = list((tmp_path / "tb").rglob("events.out.tfevents.*"))
-    assert events, "no TensorBoard events file"
-    tags = EventAccumulator(str(events[0].parent)).Reload().Tags()["scalars"]
-    for tag in ("train/critic_std", "train/critic_nll", "train/running_std", "train/critic_loss", "train/actor_loss", "train/ent_coef"):
-        assert tag in tags, tags
+    checks.assert_vec_env_callbacks_and_tensorboard(
+        small_model, tmp_path, "dsact",
+        ("train/critic_std", "train/critic_nll", "train/running_std", "train/critic_loss", "train/actor_loss", "train/ent_coef"))
 
 
 def test_overestimation_reads_the_smaller_critic_mean():

@@ -6,18 +6,14 @@ from __future__ import annotations
 import math
 import re
 
-import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
 from scipy import integrate
-from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
-from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.evaluation import evaluate_policy
-from stable_baselines3.common.monitor import Monitor
 
 from agents.sql import SQL, SQLPolicy
 from agents.sql.losses import adaptive_rbf_kernel, soft_value, svgd_direction
+from tests import sb3_checks as checks
 
 th.set_num_threads(1)
 
@@ -26,10 +22,7 @@ SMALL = {"net_arch": [32, 32]}
 
 def small_model(env="Pendulum-v1", **kwargs) -> SQL:
     kwargs.setdefault("policy_kwargs", SMALL)
-    kwargs.setdefault("learning_starts", 50)
-    kwargs.setdefault("batch_size", 32)
-    kwargs.setdefault("seed", 0)
-    return SQL("MlpPolicy", env, **kwargs)
+    return checks.small(SQL, env, **kwargs)
 
 
 def q_1d(a):
@@ -130,17 +123,7 @@ def test_learns_pendulum_within_15k_steps():
     return stays between -104 and -175 from 9000 to 13000 steps.
     """
     model = SQL("MlpPolicy", "Pendulum-v1", learning_starts=1000, reward_scale=10, tau=0.005, target_update_interval=1, seed=0)
-    eval_env = Monitor(gym.make("Pendulum-v1"))
-    eval_env.reset(seed=1)
-    returns = []
-    model.learn(2000)
-    while model.num_timesteps < 15_000:
-        model.learn(1000, reset_num_timesteps=False)
-        mean_return, _ = evaluate_policy(model, eval_env, n_eval_episodes=5, deterministic=True)
-        returns.append((model.num_timesteps, round(mean_return)))
-        if mean_return > -400:
-            break
-    assert returns[-1][1] > -400, f"(steps, mean return) after each evaluation: {returns}"
+    checks.assert_learns_pendulum(model, first=2000, budget=15_000)
 
 
 def test_same_seed_gives_identical_parameters():
@@ -149,11 +132,7 @@ def test_same_seed_gives_identical_parameters():
         model.learn(200)
         return model.policy.state_dict()
 
-    first, second = parameters(3), parameters(3)
-    assert first.keys() == second.keys()
-    for key in first:
-        assert th.equal(first[key], second[key]), key
-    assert not th.equal(first["q_net.q_net.0.weight"], parameters(4)["q_net.q_net.0.weight"])
+    checks.assert_seed_fixes_parameters(parameters, differing="q_net.q_net.0.weight")
 
 
 def test_target_is_copied_every_target_update_interval():
@@ -185,18 +164,10 @@ def test_save_load_round_trip(tmp_path):
     model = small_model(reward_scale=30.0, target_update_interval=50, value_n_particles=8, kernel_n_particles=10,
                         kernel_update_ratio=0.3, policy_kwargs={"net_arch": {"pi": [16], "qf": [24, 24]}})
     model.learn(150)
-    model.save(tmp_path / "model")
-    loaded = SQL.load(tmp_path / "model")
-    obs = np.random.default_rng(0).normal(size=(16, 3)).astype(np.float32)
-    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
-    for key in ("reward_scale", "target_update_interval", "value_n_particles", "kernel_n_particles", "kernel_update_ratio", "tau"):
-        assert getattr(loaded, key) == getattr(model, key), key
+    loaded = checks.assert_round_trip(
+        model, tmp_path / "model",
+        ("reward_scale", "target_update_interval", "value_n_particles", "kernel_n_particles", "kernel_update_ratio", "tau"))
     assert loaded.policy._get_constructor_parameters()["net_arch"] == {"pi": [16], "qf": [24, 24]}
-    for key, value in model.policy.state_dict().items():
-        assert th.equal(loaded.policy.state_dict()[key], value), key
-    loaded.set_env(gym.make("Pendulum-v1"))
-    loaded.learn(60, reset_num_timesteps=False)
-    assert loaded._n_updates > model._n_updates
 
 
 def test_policy_alone_round_trips(tmp_path):
@@ -226,24 +197,5 @@ def test_bad_arguments_raise_clear_errors(kwargs, message):
 
 
 def test_vec_env_callbacks_and_tensorboard(tmp_path):
-    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
-
-    class CountSteps(BaseCallback):
-        calls = 0
-
-        def _on_step(self) -> bool:
-            CountSteps.calls += 1
-            return True
-
-    env = make_vec_env("Pendulum-v1", n_envs=2, seed=0, env_kwargs={"max_episode_steps": 40})
-    model = small_model(env, tensorboard_log=str(tmp_path / "tb"))
-    checkpoints = CheckpointCallback(save_freq=50, save_path=str(tmp_path / "checkpoints"), name_prefix="sql")
-    model.learn(240, callback=[checkpoints, CountSteps()], log_interval=1)
-    assert model.num_timesteps == 240
-    assert CountSteps.calls == 120
-    assert len(list((tmp_path / "checkpoints").glob("sql_*_steps.zip"))) == 2
-    events = list((tmp_path / "tb").rglob("events.out.tfevents.*"))
-    assert events, "no TensorBoard events file"
-    tags = EventAccumulator(str(events[0].parent)).Reload().Tags()["scalars"]
-    for tag in ("train/critic_loss", "train/actor_loss", "train/soft_value", "train/svgd_norm"):
-        assert tag in tags, tags
+    checks.assert_vec_env_callbacks_and_tensorboard(
+        small_model, tmp_path, "sql", ("train/critic_loss", "train/actor_loss", "train/soft_value", "train/svgd_norm"))
