@@ -8,7 +8,7 @@ import pytest
 
 from reproductions.ch4 import common as C  # noqa: E402
 from tests.conftest import ROOT, harness_cmd, slack
-from tests.figure_checks import assert_figure  # noqa: E402
+from tests.figure_checks import assert_figure, assert_generated  # noqa: E402
 
 IDS = ("Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", "Terminations", "Smoothness", "Narrowness")
 
@@ -214,11 +214,7 @@ def test_reproduce_ch4_smoke(tmp_path):
     out = tmp_path / "smoke" / "ch4"
     report = (out / "REPORT.md").read_text()
     assert "SMOKE budget" in report and "What is reduced or missing" in report
-    table = report.split("## Tables and figures of the chapter")[1].split("###")[0]
-    statuses = {cells[0][2:]: cells[3] for cells in (row.split(" | ") for row in table.splitlines()) if len(cells) > 3}
-    for fid in IDS:
-        assert f"| {fid} |" in report, fid
-        assert statuses[fid] in ("generated", "partial"), (fid, statuses)
+    assert_generated(report, IDS, accepted=("generated", "partial"))
     for stem in ("fig_2_1", "fig_4_1", "fig_4_2", "fig_4_3", "fig_4_4", "terminations", "smoothness", "narrowness"):
         assert_figure(out, stem, report)
     for table in ("terminations.csv", "smoothness.csv", "fig_4_3_at_T.csv", "fig_4_4_at_T.csv", "narrowness.csv"):

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import ROOT, harness_cmd, slack
-from tests.figure_checks import assert_figure
+from tests.figure_checks import assert_figure, assert_generated
 from tests.helpers import assert_rerun_skips_everything
 
 pytestmark = pytest.mark.slow
@@ -59,11 +59,7 @@ def test_reproduce_ch6_smoke(tmp_path):
     out = tmp_path / "smoke" / "ch6"
     report = (out / "REPORT.md").read_text()
     assert "SMOKE budget" in report
-    table = report.split("## Tables and figures of the chapter")[1].split("###")[0]
-    for fid in IDS:
-        line = next((ln for ln in table.splitlines() if ln.startswith(f"| {fid} |")), None)
-        assert line is not None, f"{fid} missing from the report"
-        assert "| generated |" in line, line
+    assert_generated(report, IDS)
     assert "JPEG copy" in report  # the data copy is named
     assert "Reduced data" in report
     assert "The same DDA NL runs at another data size" in report and "480/240 images" in report

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from tests.conftest import ROOT, harness_cmd, slack
-from tests.figure_checks import assert_figure  # noqa: E402
+from tests.figure_checks import assert_figure, assert_generated, report_rows  # noqa: E402
 from tests.helpers import assert_rerun_skips_everything
 
 IDS = ("Alg 7.1", "Sec 7.4 accuracy per parameter", "Sec 7.4 diversity", "Sec 7.4 verdict")
@@ -68,14 +68,10 @@ def test_reproduce_ch7_smoke(tmp_path):
     out = tmp_path / "smoke" / "ch7"
     report = (out / "REPORT.md").read_text()
     assert "SMOKE budget" in report
-    table = report.split("## Tables and figures of the chapter")[1].split("###")[0]
-    for fid in IDS:
-        line = next((ln for ln in table.splitlines() if ln.startswith(f"| {fid} |")), None)
-        assert line is not None, f"{fid} missing from the report"
-        assert "| generated |" in line, line
+    assert_generated(report, IDS)
+    rows = report_rows(report)
     for fid in ("Sec 7.4 diversity", "Sec 7.4 verdict"):
-        line = next(ln for ln in table.splitlines() if ln.startswith(f"| {fid} |"))
-        assert "not testable at this budget" in line, line
+        assert "not testable at this budget" in " | ".join(rows[fid]), rows[fid]
     assert "JPEG copy" in report and "Reduced data" in report
     for stem in ("fig_7_accuracy_per_learner", "fig_7_accuracy_vs_parameters", "fig_7_diversity"):
         assert_figure(out, stem, report)
