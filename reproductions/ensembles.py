@@ -101,6 +101,29 @@ def data_label(df: pd.DataFrame) -> str:
     return ", ".join(sorted({str(s) for s in df["data_source"].dropna()}))
 
 
+def data_notes(df: pd.DataFrame, stand_in_where: str = "") -> list[str]:
+    """The report's notes on the data behind ``df``'s records: the copies used, what a JPEG copy of
+    CIFAR-10 changes, and which wanted data set had a stand-in (``stand_in_where`` says where it is
+    used, e.g. "in Figure 6.2")."""
+    if df is None or df.empty:
+        return []
+    lines = []
+    sources = data_label(df)
+    if sources:
+        lines.append(f"- **Data used by these records:** {sources}.")
+    if "JPEG" in sources:
+        lines.append("  The CIFAR-10 images come from a copy re-encoded as JPEG (lossy): pixel values differ slightly "
+                     "from the original CIFAR-10 batches, so every CIFAR-10 number here is labelled \"JPEG copy\". "
+                     "With the original python batches in the data directory they are used instead.")
+    if "data_stand_in" in df:
+        si = df[df["data_stand_in"].map(lambda v: v is True or v == 1)]
+        if not si.empty:
+            where = f" {stand_in_where}" if stand_in_where else ""
+            lines.append(f"- **Stand-in:** {', '.join(sorted(set(si['data_wanted'].astype(str))))} was not found; "
+                         f"{', '.join(sorted(set(si['data_set'].astype(str))))} is used instead{where}.")
+    return lines
+
+
 def quote(ctx: ReportContext, fid: str, i: int = 0) -> str:
     """The ``i``-th statement of ``fid`` in ``reference.yaml`` (the thesis's words, with their line), or ""."""
     st = (ctx.reference.get(fid) or {}).get("statements") or []

@@ -11,6 +11,7 @@ from reproductions.ensembles import (  # noqa: F401
     coverage,
     curves,
     data_label,
+    data_notes,
     env_label,
     fmt_count,
     fmt_ms,

@@ -52,18 +52,7 @@ def _data_notes(ctx: ReportContext) -> str:
     recs = common.records(ctx)
     if recs.empty:
         return ""
-    lines = []
-    sources = common.data_label(recs)
-    if sources:
-        lines.append(f"- **Data used by these records:** {sources}.")
-    if "JPEG" in sources:
-        lines.append("  The CIFAR-10 images come from a copy re-encoded as JPEG (lossy): pixel values differ slightly "
-                     "from the original CIFAR-10 batches, so every CIFAR-10 number here is labelled \"JPEG copy\". "
-                     "With the original python batches in the data directory they are used instead.")
-    stand_in = recs["data_stand_in"].map(lambda v: v is True or v == 1) if "data_stand_in" in recs else None
-    if stand_in is not None and stand_in.any():
-        used = sorted(set(recs.loc[stand_in, "data_set"].astype(str)))
-        lines.append(f"- **Stand-in:** MNIST was not found; Figure 6.2 uses {', '.join(used)} instead.")
+    lines = common.data_notes(recs, stand_in_where="in Figure 6.2")
     sizes = sorted({(int(a), int(b)) for a, b in zip(recs["n_train"], recs["n_val"]) if a == a})
     if sizes and any(s != common.THESIS_SIZES for s in sizes):
         lines.append("- **Reduced data:** " + ", ".join(f"{a}/{b}" for a, b in sizes)

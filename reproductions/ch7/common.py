@@ -8,7 +8,7 @@ import pandas as pd
 
 from harness.report import ReportContext
 from reproductions import ensembles
-from reproductions.ensembles import data_label, env_label, label, md_table, sub, write_rows_csv  # noqa: F401
+from reproductions.ensembles import data_label, data_notes, env_label, label, md_table, sub, write_rows_csv  # noqa: F401
 
 EXPERIMENTS = ("lsb_multiclass", "baselines_multiclass", "binary")
 ORDER = ("lsb", "lsb_nodiv", "bagging", "dda", "single", "single_big")

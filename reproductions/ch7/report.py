@@ -45,19 +45,7 @@ BASE_NOTES = """
 def _data_notes(runs: pd.DataFrame, profile: str) -> str:
     if runs.empty:
         return ""
-    lines = []
-    sources = common.data_label(runs)
-    if sources:
-        lines.append(f"- **Data used by these records:** {sources}.")
-    if "JPEG" in sources:
-        lines.append("  The CIFAR-10 images come from a copy re-encoded as JPEG (lossy), so every CIFAR-10 number here "
-                     "is labelled \"JPEG copy\"; with the original python batches in the data directory they are used "
-                     "instead.")
-    if "data_stand_in" in runs:
-        si = runs[runs["data_stand_in"].map(lambda v: v is True or v == 1)]
-        if not si.empty:
-            lines.append(f"- **Stand-in:** {', '.join(sorted(set(si['data_wanted'].astype(str))))} was not found; "
-                         f"{', '.join(sorted(set(si['data_set'].astype(str))))} is used instead.")
+    lines = common.data_notes(runs)
     if profile != "full":
         lines.append(f"- **Reduced data and training ({profile} profile):** {common.budget(runs)}; the full profile uses "
                      "every image of each data set, 30 epochs per learner and up to 12 learners.")
