@@ -124,6 +124,8 @@ def _print_interrupted(exc: Interrupted, n_complete: int) -> None:
     print(f"interrupted by {signal.Signals(exc.signum).name}: {complete} complete, {statuses.count('failed')} failed, "
           f"{len(exc.interrupted)} interrupted (checkpoints kept), {len(exc.not_started)} not started; "
           "rerun the same command to resume", file=sys.stderr)
+    for line in exc.interrupted:
+        print(f"  {line}", file=sys.stderr)
 
 
 def cmd_run(args) -> int:

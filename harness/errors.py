@@ -26,8 +26,9 @@ class Interrupted(KeyboardInterrupt):
     """SIGINT or SIGTERM during a sweep.
 
     Raised bare by the signal handler (``signum`` only); the executor that stops the sweep raises it
-    again with what became of the jobs: the results of those that finished, and the labels of those
-    it interrupted and of those it never started. The CLI prints the counts and exits 128 + signum.
+    again with what became of the jobs: the results of those that finished, the labels of those it
+    interrupted (each with where a rerun resumes it) and of those it never started. The CLI prints
+    the counts and the interrupted jobs, and exits 128 + signum.
     """
 
     def __init__(self, signum: int = signal.SIGINT, finished: list[dict] | None = None,

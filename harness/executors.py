@@ -5,8 +5,12 @@ interpreter state), each running one job at a time. A worker that dies (killed, 
 replaced and its job retried up to ``max_retries`` times, like Ray's task retries. Workers die with
 the sweep: each asks the kernel for SIGKILL when its parent goes (``PR_SET_PDEATHSIG``; elsewhere a
 thread watches the parent), so a killed sweep leaves no worker behind holding a record's lock. On
-SIGINT or SIGTERM the sweep stops the running jobs at once (their checkpoints stay for a resume),
-starts no new one and raises :class:`~harness.errors.Interrupted` saying what became of each.
+SIGINT or SIGTERM the sweep starts no new job and sends SIGTERM to the running ones: an RL job
+checkpoints at its next rollout boundary and stops (:mod:`harness.stopping`); whatever has not
+stopped within :data:`CHECKPOINT_GRACE_S` (or at a second Ctrl-C) is killed and keeps its last
+periodic checkpoint. The sweep then raises :class:`~harness.errors.Interrupted` saying what became
+of each job. A worker sent SIGTERM from outside the sweep stops the same way, and its job is retried
+from the checkpoint it left.
 
 ``ray``: one Ray task per job, one CPU each, retried by Ray if its worker process dies
 (``max_retries``). ``address=None`` starts a local Ray; otherwise it connects to a running
@@ -31,17 +35,20 @@ import time
 from pathlib import Path
 from typing import Any
 
+from harness import stopping
 from harness.config import CHAPTERS_ENV, Job
 from harness.errors import HarnessError, Interrupted, unknown
 from harness.progress import SweepProgress
 from harness.records import Record
-from harness.rl import STOP_HOOK_ENV
+from harness.rl import STOP_HOOK_ENV, latest_checkpoint
 from harness.runner import run_job
 
 EXECUTORS = ("local", "ray")
 REPO_ROOT = Path(__file__).resolve().parents[1]
-# How long a stopped worker gets to exit after SIGTERM before it is sent SIGKILL.
+# How long a stopped worker gets to exit after SIGTERM before it is sent SIGKILL: an idle one, and
+# one running a job, which checkpoints first (a replay buffer of a million transitions takes seconds).
 STOP_GRACE_S = 5.0
+CHECKPOINT_GRACE_S = 60.0
 # How long to wait for a Ray cluster's port to answer before giving up.
 RAY_CONNECT_TIMEOUT_S = 20.0
 RAY_CLIENT_PORT = 10001  # the default port of ``ray://`` addresses (Ray Client)
@@ -104,9 +111,13 @@ def _worker_main(conn, parent_pid: int, results_root: str, data_dir: str | None)
             return
         try:
             res = run_job(job, results_root, data_dir)
+        except stopping.JobStopped as exc:  # checkpointed on SIGTERM: the job resumes from it
+            sys.exit(128 + exc.signum)
         except Exception as exc:  # the harness itself failed around the job
             res = _failed(Job.from_dict(job), Path(results_root), f"{type(exc).__name__}: {exc}")
         conn.send(res)
+        if stopping.requested() is not None:  # asked to stop while the job finished: take no other
+            return
 
 
 class _Worker:
@@ -134,7 +145,10 @@ class _Worker:
 
 
 def _stop_workers(pool: list[_Worker], now: bool) -> None:
-    """Idle workers are told to exit; with ``now``, or when they do not, SIGTERM and then SIGKILL."""
+    """Idle workers are told to exit; with ``now``, or when they do not, SIGTERM and then SIGKILL.
+    Workers with a job get :data:`CHECKPOINT_GRACE_S` to checkpoint it, others :data:`STOP_GRACE_S`;
+    a second interrupt while they do kills them at once."""
+    busy = [w for w in pool if w.job is not None and w.proc.is_alive()]
     for w in pool:
         if now or w.job is not None:
             w.proc.terminate()
@@ -143,14 +157,32 @@ def _stop_workers(pool: list[_Worker], now: bool) -> None:
                 w.conn.send(None)
             except OSError:
                 w.proc.terminate()
-    deadline = time.monotonic() + STOP_GRACE_S
-    for w in pool:
-        w.proc.join(max(0.0, deadline - time.monotonic()))
-        if w.proc.is_alive():
-            w.proc.kill()
-            w.proc.join()
-        w.conn.close()
-    pool.clear()
+    grace = CHECKPOINT_GRACE_S if busy else STOP_GRACE_S
+    if busy:
+        print(f"stopping {len(busy)} running job(s): an RL job checkpoints at its next rollout boundary first "
+              f"(up to {grace:.0f} s; Ctrl-C again stops them at once)", file=sys.stderr, flush=True)
+    deadline = time.monotonic() + grace
+    try:
+        for w in pool:
+            w.proc.join(max(0.0, deadline - time.monotonic()))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        for w in pool:
+            if w.proc.is_alive():
+                w.proc.kill()
+                w.proc.join()
+            w.conn.close()
+        pool.clear()
+
+
+def _resume_point(job: Job, results_root: Path) -> str:
+    """``job``'s label and where a rerun resumes it, for the message of an interrupted sweep."""
+    rec = Record(job.record_dir(results_root))
+    if rec.state() == "complete":
+        return f"{job.label}: complete"
+    latest = latest_checkpoint(rec)
+    return f"{job.label}: " + (f"resumes from its checkpoint at step {latest[1]['step']}" if latest else "starts again (no checkpoint)")
 
 
 def run_local(jobs: list[Job], results_root: Path, workers: int, data_dir: str | None = None,
@@ -197,10 +229,10 @@ def run_local(jobs: list[Job], results_root: Path, workers: int, data_dir: str |
             if progress:
                 progress.poll()
     except KeyboardInterrupt as exc:
-        running = [w.job.label for w in pool if w.job is not None]
+        running = [w.job for w in pool if w.job is not None]
         _stop_workers(pool, now=True)
-        raise Interrupted(getattr(exc, "signum", signal.SIGINT), list(results.values()), running,
-                          [job.label for job in pending]) from None
+        raise Interrupted(getattr(exc, "signum", signal.SIGINT), list(results.values()),
+                          [_resume_point(job, results_root) for job in running], [job.label for job in pending]) from None
     finally:
         _stop_workers(pool, now=False)
     return [results[job.name] for job in jobs]
@@ -291,7 +323,7 @@ def run_ray(jobs: list[Job], results_root: Path, workers: int, address: str | No
         for ref in pending:
             ray.cancel(ref, force=True)
         raise Interrupted(getattr(exc, "signum", signal.SIGINT), list(results.values()),
-                          [job.label for job in left if job.name in running],
+                          [_resume_point(job, results_root) for job in left if job.name in running],
                           [job.label for job in left if job.name not in running]) from None
     return [results[job.name] for job in jobs]
 

@@ -13,6 +13,11 @@ continues from the checkpoint's, and training goes on to ``total_timesteps``. Th
 continuous but not bit-identical to an uninterrupted one: the simulator state of the episode in
 progress is not saved, so training restarts with a fresh episode.
 
+SIGTERM (a sweep being stopped) does not end a job where it stands: the job checkpoints at its next
+rollout boundary and stops there (:mod:`harness.stopping`), so a resume loses nothing it had
+trained. A request that comes during the last rollout leaves a checkpoint at the final step, and the
+job goes on to its final evaluation.
+
 An algorithm with ``normalize`` (VecNormalize options) trains on a ``VecNormalize``-wrapped env; the
 evaluation env normalises observations with the training env's statistics, copied before every
 evaluation, and never its rewards (returns are the env's own). The statistics are saved with every
@@ -24,6 +29,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import time
 import warnings
 from pathlib import Path
@@ -31,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from harness import stopping
 from harness.algorithms import algorithm_class, build_kwargs, import_object
 from harness.records import Record, read_csv, read_json, write_csv_atomic, write_json_atomic
 from harness.seeding import EVAL_SEED_OFFSET, seed_everything
@@ -38,7 +45,7 @@ from harness.seeding import EVAL_SEED_OFFSET, seed_everything
 CURVE_COLUMNS = ["step", "wall_time_s", "eval_return_mean", "eval_return_std", "eval_ep_len_mean"]
 PROGRESS_INTERVAL_S = 2.0
 STOP_HOOK_ENV = "AZIZ_TEST_STOP"
-STOP_ACTIONS = ("exit", "raise", "hold")
+STOP_ACTIONS = ("exit", "raise", "hold", "term")
 STOP_MARKER = ".stop-hook.json"
 STOP_RELEASE = ".stop-hook.release"
 STOP_EXIT_CODE = 75
@@ -99,16 +106,10 @@ def summarise_episode_info(finals: list[dict[str, Any]], keys: list[str]) -> dic
     return out
 
 
-def stop_hook(run: RLRun, step: int) -> None:
-    """The test hook :data:`STOP_HOOK_ENV`: ``<algorithm>:<step>:<action>`` makes that algorithm's
-    jobs (``*``: every job's) stop themselves right after their first checkpoint at or past
-    ``step``, once per record (a retry or a rerun goes on). ``exit`` ends the process as a kill
-    would, ``raise`` fails the job, ``hold`` waits until the test writes :data:`STOP_RELEASE` into
-    the record (or kills the process). Tests interrupt a job at a known point this way instead of
-    timing a kill from outside."""
+def _stop_hook_spec() -> tuple[str, int, str] | None:
     spec = os.environ.get(STOP_HOOK_ENV)
     if not spec:
-        return
+        return None
     try:
         algorithm, at, action = spec.split(":")
         at_step = int(at)
@@ -116,16 +117,36 @@ def stop_hook(run: RLRun, step: int) -> None:
         raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: expected <algorithm>:<step>:<action>") from None
     if action not in STOP_ACTIONS:
         raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: unknown action {action!r} (accepted: {', '.join(STOP_ACTIONS)})")
+    return algorithm, at_step, action
+
+
+def stop_hook(run: RLRun, step: int, at_checkpoint: bool = True) -> None:
+    """The test hook :data:`STOP_HOOK_ENV`: ``<algorithm>:<step>:<action>`` makes that algorithm's
+    jobs (``*``: every job's) stop themselves once per record (a retry or a rerun goes on). ``exit``,
+    ``raise`` and ``hold`` act right after the first checkpoint at or past ``step``: ``exit`` ends the
+    process as a kill would, ``raise`` fails the job, ``hold`` waits until the test writes
+    :data:`STOP_RELEASE` into the record, the process is asked to stop, or it is killed. ``term``
+    acts at the first env step at or past ``step``: the job sends itself SIGTERM, as a sweep's stop
+    would. Tests interrupt a job at a known point this way instead of timing a kill from outside."""
+    spec = run.stop_spec
+    if spec is None:
+        return
+    algorithm, at_step, action = spec
+    if algorithm not in ("*", run.job.algorithm) or step < at_step or (action == "term") == at_checkpoint:
+        return
     marker = run.rec.path / STOP_MARKER
-    if algorithm not in ("*", run.job.algorithm) or step < at_step or marker.exists():
+    if marker.exists():
         return
     write_json_atomic(marker, {"step": int(step), "action": action, "pid": os.getpid()})
-    if action == "exit":
+    if action == "term":
+        os.kill(os.getpid(), signal.SIGTERM)
+    elif action == "exit":
         os._exit(STOP_EXIT_CODE)
-    if action == "raise":
+    elif action == "raise":
         raise RuntimeError(f"{STOP_HOOK_ENV}: stopped at step {step}")
-    while not (run.rec.path / STOP_RELEASE).exists():
-        time.sleep(0.2)
+    else:
+        while not (run.rec.path / STOP_RELEASE).exists() and stopping.requested() is None:
+            time.sleep(0.2)
 
 
 def _callback_class():
@@ -150,6 +171,7 @@ def _callback_class():
                 while run.next_eval <= step:
                     run.next_eval += run.cfg["eval_freq"]
             run.report_progress(step)
+            stop_hook(run, step, at_checkpoint=False)
             return True
 
         def _on_rollout_start(self) -> None:
@@ -161,9 +183,11 @@ def _callback_class():
             step = self.num_timesteps
             if step >= run.next_checkpoint:
                 run.checkpoint(self.model, step)
-                while run.next_checkpoint <= step:
-                    run.next_checkpoint += run.cfg["checkpoint_freq"]
                 stop_hook(run, step)
+            signum = stopping.requested()
+            if signum is not None:  # asked to stop: here, where the model is whole
+                run.checkpoint(self.model, step)
+                raise stopping.JobStopped(signum, step)
 
     return HarnessCallback
 
@@ -187,6 +211,8 @@ class RLRun:
         self.resumed_from: int | None = None
         self.off_policy = False
         self.normalized = bool(self.cfg.get("normalize"))
+        self.stop_spec = _stop_hook_spec()
+        self.checkpoint_step: int | None = None  # the step of the newest checkpoint (this attempt's or the resumed one)
 
     # -- bookkeeping -------------------------------------------------------------------------
     def wall_time(self) -> float:
@@ -276,6 +302,12 @@ class RLRun:
         return cols
 
     def checkpoint(self, model, step: int) -> None:
+        """Save model, replay buffer and normalisation at ``step`` (once per step) and move the periodic
+        schedule past it: a checkpoint taken on a stop request keeps the schedule of the periodic ones."""
+        while self.next_checkpoint <= step:
+            self.next_checkpoint += self.cfg["checkpoint_freq"]
+        if self.checkpoint_step == step:
+            return
         root = self.rec.checkpoint_dir
         final = root / f"step_{step}"
         tmp = root / f".step_{step}.tmp"
@@ -289,7 +321,7 @@ class RLRun:
         write_json_atomic(tmp / "meta.json", {
             "step": int(step), "wall_time_s": self.wall_time(), "best_mean": float(self.best_mean),
             "best_step": self.best_step, "n_rows": len(self.rows),
-            "next_eval": self.next_eval, "next_checkpoint": step + self.cfg["checkpoint_freq"],
+            "next_eval": self.next_eval, "next_checkpoint": self.next_checkpoint,
         })
         shutil.rmtree(final, ignore_errors=True)
         os.replace(tmp, final)
@@ -297,6 +329,7 @@ class RLRun:
         for old in root.glob("step_*"):
             if old != final:
                 shutil.rmtree(old, ignore_errors=True)
+        self.checkpoint_step = int(step)
 
     def latest_checkpoint(self) -> tuple[Path, dict[str, Any]] | None:
         return latest_checkpoint(self.rec)
@@ -372,6 +405,7 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
         run.next_eval = meta["next_eval"]
         run.next_checkpoint = meta["next_checkpoint"]
         run.resumed_from = int(meta["step"])
+        run.checkpoint_step = int(meta["step"])
         write_csv_atomic(rec.curve_path, run.rows, run._columns())
         seed_everything(job.seed + int(meta["step"]), torch_threads=cfg.get("torch_threads", 1))
     else:
@@ -382,11 +416,20 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
 
     remaining = cfg["total_timesteps"] - model.num_timesteps
     callback = _callback_class()(run)
-    if remaining > 0:
-        model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=False, progress_bar=False)
-    steps = int(model.num_timesteps)
+    with stopping.checkpoint_on_sigterm():
+        if remaining > 0:
+            model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=False, progress_bar=False)
+        steps = int(model.num_timesteps)
+        if stopping.requested() is not None:  # asked during the last rollout: keep it, then finish
+            run.checkpoint(model, steps)
+        return _finish(run, model, env, steps, callback.train_metrics, notes, cls, env_for)
+
+
+def _finish(run: RLRun, model, env, steps: int, train_metrics: dict[str, float], notes: list[str], cls, env_for) -> dict[str, Any]:
+    """The final evaluation, Table 3.3's re-evaluation of the best model and the job's metrics."""
+    cfg, rec, job = run.cfg, run.rec, run.job
     if not run.rows or run.rows[-1]["step"] < steps:
-        run.evaluate(model, steps, callback.train_metrics)
+        run.evaluate(model, steps, train_metrics)
     train_wall = run.wall_time()
 
     metrics: dict[str, Any] = {

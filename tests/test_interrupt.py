@@ -14,7 +14,7 @@ import time
 import pytest
 
 from harness.config import jobs_for
-from harness.records import LOCK, Record, read_json
+from harness.records import LOCK, Record, read_csv, read_json
 from harness.rl import STOP_HOOK_ENV, STOP_MARKER
 from tests.conftest import ROOT, harness_cmd, slack
 
@@ -77,6 +77,31 @@ def test_a_signal_stops_the_sweep_at_once(tmp_path, signum, how):
     assert _gone(held["pid"]), "the running job's worker outlived the sweep"
     assert recs["sac"].state() == "incomplete" and read_json(recs["sac"].checkpoint_dir / "latest.json")["step"] == 500
     assert recs["td3"].state() == "missing"
+
+
+@pytest.mark.parametrize("experiment, algorithm, term_at, boundary", [
+    ("resume", "sac", 700, 700),  # off-policy, train_freq 1: every step is a rollout boundary
+    ("normalize", "ppo_norm", 300, 384),  # PPO, n_steps 128: the rollout in progress ends at 384
+])
+def test_a_stopped_job_checkpoints_where_it_stands_and_the_retry_resumes_there(tmp_path, experiment, algorithm, term_at, boundary):
+    """SIGTERM to a worker mid-job (the hook: the job sends itself SIGTERM at ``term_at``, between its
+    periodic checkpoints): the job checkpoints at its next rollout boundary instead of dying, the worker
+    exits, and the sweep's retry resumes from that step, with the evaluations before it kept."""
+    _, jobs = jobs_for(f"tch/{experiment}", "smoke")
+    job = next(j for j in jobs if j.algorithm == algorithm)
+    assert term_at % job.config["checkpoint_freq"] and boundary % job.config["checkpoint_freq"], "not between periodic checkpoints"
+    cmd = harness_cmd("run", f"tch/{experiment}", "--profile", "smoke", "--results", str(tmp_path), "--workers", "1",
+                      "--no-progress", "--no-report")
+    p = subprocess.run(cmd, cwd=ROOT, env={**os.environ, STOP_HOOK_ENV: f"{algorithm}:{term_at}:term"}, capture_output=True,
+                       text=True, timeout=slack(600))
+    assert p.returncode == 0, p.stdout + p.stderr
+    rec = Record(job.record_dir(tmp_path))
+    assert read_json(rec.path / STOP_MARKER)["step"] == term_at
+    summary = rec.summary()
+    assert summary["status"] == "done" and summary["metrics"]["resumed_from_step"] == boundary, summary
+    steps = [row["step"] for row in read_csv(rec.curve_path)]
+    eval_freq = job.config["eval_freq"]
+    assert steps == list(range(eval_freq, job.config["total_timesteps"] + 1, eval_freq)), steps
 
 
 def test_workers_die_with_the_sweep_and_the_rerun_resumes(tmp_path):
