@@ -101,6 +101,15 @@ def data_label(df: pd.DataFrame) -> str:
     return ", ".join(sorted({str(s) for s in df["data_source"].dropna()}))
 
 
+# How the reports name the data sets of envs.datasets.binary.DATASETS
+DATA_SET_NAMES = {"cifar10": "CIFAR-10", "mnist": "MNIST", "fashion-mnist": "Fashion-MNIST", "digits": "scikit-learn digits"}
+
+
+def data_set_names(values: Iterable[Any]) -> str:
+    """``values`` (data set keys, e.g. "fashion-mnist") as the report names them, sorted and joined."""
+    return ", ".join(sorted({DATA_SET_NAMES.get(str(v), str(v)) for v in values}))
+
+
 def data_notes(df: pd.DataFrame, stand_in_where: str = "") -> list[str]:
     """The report's notes on the data behind ``df``'s records: the copies used, what a JPEG copy of
     CIFAR-10 changes, and which wanted data set had a stand-in (``stand_in_where`` says where it is
@@ -119,8 +128,8 @@ def data_notes(df: pd.DataFrame, stand_in_where: str = "") -> list[str]:
         si = df[df["data_stand_in"].map(lambda v: v is True or v == 1)]
         if not si.empty:
             where = f" {stand_in_where}" if stand_in_where else ""
-            lines.append(f"- **Stand-in:** {', '.join(sorted(set(si['data_wanted'].astype(str))))} was not found; "
-                         f"{', '.join(sorted(set(si['data_set'].astype(str))))} is used instead{where}.")
+            lines.append(f"- **Stand-in:** {data_set_names(si['data_wanted'])} was not found; "
+                         f"{data_set_names(si['data_set'])} is used instead{where}.")
     return lines
 
 
