@@ -74,6 +74,7 @@ def test_a_signal_stops_the_sweep_at_once(tmp_path, signum, how):
     assert took < 10, took
     name = signal.Signals(signum).name
     assert f"interrupted by {name}: 0 complete, 0 failed, 1 interrupted (checkpoints kept), 1 not started" in err, err
+    assert "tch/resume sac Pendulum-v1 seed 0: resumes from its checkpoint at step 500" in err, err
     assert _gone(held["pid"]), "the running job's worker outlived the sweep"
     assert recs["sac"].state() == "incomplete" and read_json(recs["sac"].checkpoint_dir / "latest.json")["step"] == 500
     assert recs["td3"].state() == "missing"
