@@ -55,8 +55,3 @@ def checkpoint_on_sigterm() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
-
-
-def reset() -> None:
-    """Forget a request (for a process that goes on to run another job, e.g. a test)."""
-    _requested.clear()
