@@ -4,7 +4,10 @@ frame (axes, grid and text are black or grey; data are coloured)."""
 
 from pathlib import Path
 
-MIN_COLOURED = 0.002  # share of the pixels that are coloured (not grey): lines, bands, markers, renders
+# Share of the pixels that are coloured (not grey): lines, bands, markers, renders. An empty frame has 0 and a
+# 2x2 figure whose four legends name lines with no data 0.08 %; the smoke run's sparsest figure (Fig 4.3: two
+# evaluations per run, short lines on the wall-clock axes) has 0.2-0.3 %, its others more.
+MIN_COLOURED = 0.001
 
 
 def coloured_share(png: Path) -> float:

@@ -3,7 +3,8 @@ policy against wall-clock hours (as the thesis plots them) and against env steps
 
 Each panel shows the mean over seeds (line) and its 95 % t-interval (band: mean ± t(n−1) s/√n; none
 for one seed); against hours every run is first interpolated onto a common time grid that ends at the
-shortest run, so that the mean is over every seed at every point. Against steps the x axis is logarithmic: an RL-IK step is a whole planned move,
+shortest run, so that the mean is over every seed at every point. Where runs have at most ``SPARSE``
+evaluations (the smoke and quick profiles), each run's evaluations are also drawn as dots. Against steps the x axis is logarithmic: an RL-IK step is a whole planned move,
 and the variants' step counts differ by about two orders of magnitude (the thesis's reason for
 plotting hours). The dashed line marks the common horizon T at which the verdicts are read. Below
 each figure: the wall-clock time at which each run first reached a success rate of 0.5 in an
@@ -22,15 +23,21 @@ from harness.report import Artefact, ReportContext
 from reproductions.ch4 import common
 
 METRICS = (("eval_return_mean", "evaluation return"), ("eval_is_success", "success rate"))
+SPARSE = 12  # runs with at most this many evaluations also show each evaluation as a marker
 TITLES = {"Fig 4.3": "PPO and PPO-IK: return and success against wall-clock time and env steps",
           "Fig 4.4": "TD3 and TD3-IK: return and success against wall-clock time and env steps"}
+
+
+def _runs(cur: pd.DataFrame, experiment: str, x: str, metric: str) -> list[pd.DataFrame]:
+    """The evaluations of ``metric`` of each run (seed) of ``experiment``, sorted by ``x``."""
+    sub = cur[(cur["experiment"] == experiment) & cur[metric].notna()] if metric in cur else cur.iloc[0:0]
+    return [r.sort_values(x) for _, r in sub.groupby("seed")]
 
 
 def mean_on_grid(cur: pd.DataFrame, experiment: str, x: str, metric: str, n: int = 60):
     """(grid, mean, half-width of its 95 % t-interval, n_seeds) of ``metric`` over the runs of ``experiment``,
     interpolated on ``x``."""
-    sub = cur[(cur["experiment"] == experiment) & cur[metric].notna()] if metric in cur else cur.iloc[0:0]
-    runs = [r.sort_values(x) for _, r in sub.groupby("seed")]
+    runs = _runs(cur, experiment, x, metric)
     if not runs:
         return None
     lo = max(float(r[x].min()) for r in runs)
@@ -59,6 +66,10 @@ def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None):
         c = common.color(exp)
         ax.plot(grid, m, color=c, lw=1.5, label=f"{labels[exp]} ({n})", marker="o" if len(grid) == 1 else None)
         ax.fill_between(grid, m - half, m + half, color=c, alpha=0.2, lw=0)
+        runs = _runs(cur, exp, x, metric)
+        if max(len(r) for r in runs) <= SPARSE:  # few evaluations: show where the data are, not only the interpolation
+            for r in runs:
+                ax.plot(r[x].astype(float), r[metric].astype(float), ls="none", marker="o", ms=3.5, color=c, alpha=0.7)
     if x == "step":
         ax.set_xscale("log")
         ax.set_xlabel("env steps (RL-IK: moves), log scale")
