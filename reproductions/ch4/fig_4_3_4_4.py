@@ -57,7 +57,9 @@ def mean_on_grid(cur: pd.DataFrame, experiment: str, x: str, metric: str, n: int
     return grid, ys.mean(axis=0), half, n_runs
 
 
-def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None):
+def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None) -> bool:
+    """Draw one panel; True where it also shows each run's evaluations as dots."""
+    dots = False
     for exp in experiments:
         res = mean_on_grid(cur, exp, x, metric)
         if res is None:
@@ -68,6 +70,7 @@ def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None):
         ax.fill_between(grid, m - half, m + half, color=c, alpha=0.2, lw=0)
         runs = _runs(cur, exp, x, metric)
         if max(len(r) for r in runs) <= SPARSE:  # few evaluations: show where the data are, not only the interpolation
+            dots = True
             for r in runs:
                 ax.plot(r[x].astype(float), r[metric].astype(float), ls="none", marker="o", ms=3.5, color=c, alpha=0.7)
     if x == "step":
@@ -81,6 +84,7 @@ def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None):
     ax.set_ylabel(ylabel)
     if metric == "eval_is_success":
         ax.set_ylim(-0.05, 1.05)
+    return dots
 
 
 def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFrame) -> Artefact:
@@ -103,13 +107,14 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
     T = cmp["T_hours"]
     stem = "fig_4_3" if fid == "Fig 4.3" else "fig_4_4"
     fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.0), squeeze=False)
+    dots = False
     for i, (metric, ylabel) in enumerate(METRICS):
-        _draw(axes[i, 0], cur, exps, labels, "hours", metric, ylabel, T)
-        _draw(axes[i, 1], cur, exps, labels, "step", metric, ylabel)
+        dots |= _draw(axes[i, 0], cur, exps, labels, "hours", metric, ylabel, T)
+        dots |= _draw(axes[i, 1], cur, exps, labels, "step", metric, ylabel)
     axes[0, 0].legend(loc="best")
     plotting.budget_note(axes[1, 1], common.budget_label(ctx.profile, budget))
     fig.suptitle(f"Figure {fid.split()[1]} ({ctx.profile} profile): mean and 95 % t-interval over seeds; legend: (seeds); "
-                 "dashed: common horizon T",
+                 + ("dots: each run's evaluations; " if dots else "") + "dashed: common horizon T",
                  fontsize=9)
     files = plotting.save(fig, ctx.figures_dir / stem)
 
