@@ -55,7 +55,7 @@ setup: $(VENV)/.installed ## create .venv (if missing) and install the project w
 lint: setup ## ruff (pyflakes, pycodestyle, import order, pyupgrade, bugbear; settings in pyproject.toml)
 	$(VENV)/bin/ruff check .
 
-test: setup lint ## lint, then the test suite (about 10-15 minutes on 2 cores)
+test: setup lint ## lint, then the test suite (about 20 minutes on 2 cores)
 	$(PYTHON) -m pytest -q $(ARGS)
 
 test-fast: setup ## the tests that take seconds (no sweeps, no Ray)
