@@ -305,13 +305,21 @@ experiments:
   ppo_joint:
     kind: rl
     description: PPO with joint-position control, shaped reward (Fig 4.3, smoothness)
-    algorithms: [ppo]
-    envs: [PandaPickPlaceWall-shaped-v0]
+    algorithms: [ppo, ppo_joint_t27]  # ppo in smoke, quick and full; the search's ppo_joint_t27 in medium
+    envs: [PandaPickPlaceWall-shaped-v0, PandaPickPlaceWall-shaped-fixed-overwall-v0]  # the second in medium only
     thesis_ids: ["Fig 4.3", "Smoothness"]
     profiles:
-      smoke: {<<: *smoke_joint, hyperparams: {ppo: {n_steps: 128, batch_size: 64, n_epochs: 2}}}
-      quick: {<<: *quick, total_timesteps: 200000, eval_freq: 20000, checkpoint_freq: 50000, estimated_steps_per_s: {ppo: 270}}
-      full: {<<: *full, total_timesteps: 2000000, eval_freq: 100000, checkpoint_freq: 200000, estimated_steps_per_s: {ppo: 280}}
+      smoke: {<<: *smoke_joint, algorithms: [ppo], envs: [PandaPickPlaceWall-shaped-v0], hyperparams: {ppo: {n_steps: 128, batch_size: 64, n_epochs: 2}}}
+      quick: {<<: *quick, algorithms: [ppo], envs: [PandaPickPlaceWall-shaped-v0], total_timesteps: 200000, eval_freq: 20000, checkpoint_freq: 50000, estimated_steps_per_s: {ppo: 270}}
+      # The claim profile's PPO arm (issue 13): the matched search's best trial by its ranking (last-window
+      # success, then cube lifted, then return; search.py), ppo_joint_t27 (lifts the cube in its last three
+      # evaluations, return 11.9; ppo_ik_t25's reward weights, as the PPO-IK arm), on the PPO-IK arm's task
+      # (fixed start, transport over the wall), 5 seeds, evaluation over 10 episodes 16 times a run as there.
+      # Steps for about the PPO-IK arm's wall-clock time (45 min): t27 ran 100352 steps in 6.2 min (270
+      # steps/s, evaluation included, beside one other job), so 737280 steps (1440 rollouts of 512).
+      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, algorithms: [ppo_joint_t27], envs: [PandaPickPlaceWall-shaped-fixed-overwall-v0],
+               total_timesteps: 737280, eval_freq: 46080, checkpoint_freq: 92160, estimated_steps_per_s: {ppo_joint_t27: 270}}
+      full: {<<: *full, algorithms: [ppo], envs: [PandaPickPlaceWall-shaped-v0], total_timesteps: 2000000, eval_freq: 100000, checkpoint_freq: 200000, estimated_steps_per_s: {ppo: 280}}
   ppo_ik:
     kind: rl
     description: PPO-IK (RL-IK), shaped reward (Fig 4.3, smoothness, shaped side of the terminations)
