@@ -315,10 +315,12 @@ experiments:
       # success, then cube lifted, then return; search.py), ppo_joint_t27 (lifts the cube in its last three
       # evaluations, return 11.9; ppo_ik_t25's reward weights, as the PPO-IK arm), on the PPO-IK arm's task
       # (fixed start, transport over the wall), 5 seeds, evaluation over 10 episodes 16 times a run as there.
-      # Steps for about the PPO-IK arm's wall-clock time (45 min): t27 ran 100352 steps in 6.2 min (270
-      # steps/s, evaluation included, beside one other job), so 737280 steps (1440 rollouts of 512).
+      # Steps for at least the PPO-IK arm's wall-clock time, so that the common horizon T is not cut short by
+      # this arm: its seed 0 ran at 12.4 moves/s here for its first 9000 moves (65 min for 49152); t27 ran
+      # 100352 steps in 6.2 min (270 steps/s, evaluation included, beside one other job), so 1044480 steps
+      # (2040 rollouts of 512, ~64 min).
       medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, algorithms: [ppo_joint_t27], envs: [PandaPickPlaceWall-shaped-fixed-overwall-v0],
-               total_timesteps: 737280, eval_freq: 46080, checkpoint_freq: 92160, estimated_steps_per_s: {ppo_joint_t27: 270}}
+               total_timesteps: 1044480, eval_freq: 65280, checkpoint_freq: 130560, estimated_steps_per_s: {ppo_joint_t27: 270}}
       full: {<<: *full, algorithms: [ppo], envs: [PandaPickPlaceWall-shaped-v0], total_timesteps: 2000000, eval_freq: 100000, checkpoint_freq: 200000, estimated_steps_per_s: {ppo: 280}}
   ppo_ik:
     kind: rl
@@ -332,9 +334,10 @@ experiments:
       # The claim profile (issue 13): the search's best setting (ppo_ik_t25, the only one that lifts the cube) on
       # the reading where it got furthest (the fixed start), with the transport term measured over the wall
       # (the reading of the other variants' searches, see there), 5 seeds as in the thesis, 49152 moves (its
-      # stage-2 run on the fixed start took 45 min on one core beside another job)
+      # stage-2 run on the fixed start took 45 min on one core beside another job; its seed 0 here ran at 12.4
+      # moves/s for its first 9000 moves, 65 min for the run)
       medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, algorithms: [ppo_ik_t25], envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0],
-               total_timesteps: 49152, eval_freq: 3072, checkpoint_freq: 6144, estimated_steps_per_s: {ppo_ik_t25: 18}}
+               total_timesteps: 49152, eval_freq: 3072, checkpoint_freq: 6144, estimated_steps_per_s: {ppo_ik_t25: 13}}
       full: {<<: *full, algorithms: [ppo], envs: [PandaPickPlaceWallIK-shaped-v0], total_timesteps: 51200, eval_freq: 2560, checkpoint_freq: 5120, estimated_steps_per_s: {ppo: 7}}
   td3_joint:
     kind: rl
