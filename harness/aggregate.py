@@ -62,6 +62,20 @@ def _job_wall_time(meta: dict[str, Any]) -> float | None:
     return max(values) if values else None
 
 
+def _machine(meta: dict[str, Any]) -> str | None:
+    """The record's machine as its CPU model and clock (``host.cpu_model``, ``host.cpu_mhz``), e.g.
+    ``"AMD EPYC at 2596 MHz"``; None when the summary holds neither. Hostnames say nothing here: every
+    session's machine is called the same."""
+    host = meta.get("host")
+    if not isinstance(host, dict):
+        return None
+    model, mhz = host.get("cpu_model"), host.get("cpu_mhz")
+    clock = f"{mhz:.0f} MHz" if isinstance(mhz, (int, float)) and not isinstance(mhz, bool) and mhz > 0 else None
+    if not model and not clock:
+        return None
+    return " at ".join(str(x) for x in (model or "unknown CPU", clock) if x)
+
+
 def load_records(results_root: Path, profile: str, chapter: str, experiment: str | None = None) -> pd.DataFrame:
     """One row per record folder: identity, state, status, error, wall time and flattened metrics."""
     rows = []
@@ -81,6 +95,8 @@ def load_records(results_root: Path, profile: str, chapter: str, experiment: str
             "git_commit": meta.get("git_commit"),
             # how fast the machine was when the (last) attempt started; None before records held it
             "cpu_probe_s": recorded_probe(meta),
+            # which machine: the probe is compared within and between these (see harness.report.machine_speed)
+            "machine": _machine(meta),
             "path": str(d),
         }
         for k, v in (meta.get("metrics") or {}).items():

@@ -192,32 +192,59 @@ def provenance(records, chapter: str, profile: str, results_root: Path) -> list[
     return lines
 
 
-# Probes further apart than this ratio: the records ran on machines of different speed, and wall-clock
+# Machines whose median probes are further apart than this ratio ran at different speeds, and wall-clock
 # axes mix them (one machine here has run Hopper SAC at 56 steps/s and, a later session, at 15).
 SPEED_SPREAD = 1.5
 
 
 def machine_speed(records) -> list[str]:
     """A line on how fast the records' machines were (``cpu_probe_s``, see
-    :func:`harness.versions.speed_probe`), in bold when the fastest and slowest probes are more than
-    :data:`SPEED_SPREAD` apart; nothing when no record holds a probe."""
+    :func:`harness.versions.speed_probe`), per machine (``machine``: CPU model and clock, see
+    :func:`harness.aggregate.load_records`), in bold when two machines' median probes are more than
+    :data:`SPEED_SPREAD` apart; nothing when no record holds a probe.
+
+    Machines are compared by their medians, not by the fastest and slowest single probe: on one machine
+    here the probe ranges over 2x (0.009 to 0.019 s) with the load on the other hardware thread of its
+    core when a job starts, while the jobs' own speed does not follow it. A machine that slowed down
+    between sessions but reports the same CPU model and clock is one group here; its range shows it.
+    """
     import numpy as np
     import pandas as pd
 
     if records.empty or "cpu_probe_s" not in records:
         return []
     probes = pd.to_numeric(records["cpu_probe_s"], errors="coerce")
-    have = probes[(probes > 0) & np.isfinite(probes)]
-    if have.empty:
+    ok = (probes > 0) & np.isfinite(probes)
+    if not ok.any():
         return []
-    lo, med, hi = float(have.min()), float(have.median()), float(have.max())
-    older = len(records) - len(have)
-    text = (f"Machine speed when each attempt started (`cpu_probe_s`, a fixed Python workload's CPU seconds; lower is faster): "
-            f"median {med:.3f} s, from {lo:.3f} to {hi:.3f} s over {len(have)} record{'s' if len(have) != 1 else ''}"
-            + (f" ({older} older record{'s' if older != 1 else ''} without the probe)" if older else "") + ".")
-    if hi / lo > SPEED_SPREAD:
-        text += (f" **The slowest machine took {hi / lo:.1f}× the fastest's time: wall-clock times and axes mix "
-                 "machines of different speed; compare them in env steps, or between records of like probes.**")
+    machines = (records["machine"] if "machine" in records else pd.Series([None] * len(records), index=records.index))
+    machines = machines.where(machines.notna(), "a machine not named in the records")
+    older = int((~ok).sum())
+    groups = []  # (median, machine, n, lo, hi), fastest first
+    for name, p in probes[ok].groupby(machines[ok]):
+        groups.append((float(p.median()), str(name), len(p), float(p.min()), float(p.max())))
+    groups.sort()
+
+    def plural(n: int, word: str) -> str:
+        return f"{n} {word}{'s' if n != 1 else ''}"
+
+    def one(g) -> str:
+        med, _, n, lo, hi = g
+        return f"median {med:.3f} s, from {lo:.3f} to {hi:.3f} s over {plural(n, 'record')}"
+
+    head = "Machine speed when each attempt started (`cpu_probe_s`, a fixed Python workload's CPU seconds; lower is faster): "
+    tail = f" ({plural(older, 'older record')} without the probe)" if older else ""
+    if len(groups) == 1:
+        text = head + f"one machine ({groups[0][1]}), {one(groups[0])}{tail}."
+    else:
+        text = (head + f"{len(groups)} machines{tail}: "
+                + "; ".join(f"{g[1]}: {one(g)}" for g in groups) + ".")
+        ratio = groups[-1][0] / groups[0][0]
+        if ratio > SPEED_SPREAD:
+            text += (f" **The slowest machine's median probe is {ratio:.1f}× the fastest's: wall-clock times and axes mix "
+                     "machines of different speed; compare them in env steps, or between records of one machine.**")
+        else:
+            text += f" Their medians are within {SPEED_SPREAD}× of each other: alike in speed by this probe."
     return [text, ""]
 
 

@@ -109,3 +109,21 @@ def test_load_records_gives_each_job_its_whole_wall_time(tmp_path):
     df = aggregate.load_records(tmp_path, "medium", "chx").set_index("algorithm")
     for name, (_, expected) in cases.items():
         assert df.loc[name, "wall_time_s"] == pytest.approx(expected), name
+
+
+def test_load_records_names_each_records_machine_by_cpu_model_and_clock(tmp_path):
+    from harness.records import write_json_atomic
+
+    hosts = {
+        "epyc": ({"cpu_model": "AMD EPYC", "cpu_mhz": 2596.144, "cpu_probe_s": 0.015}, "AMD EPYC at 2596 MHz"),
+        "noclock": ({"cpu_model": "AMD EPYC", "cpu_mhz": None, "cpu_probe_s": 0.015}, "AMD EPYC"),
+        "nomodel": ({"cpu_model": None, "cpu_mhz": 1996.25}, "unknown CPU at 1996 MHz"),
+        "nohost": (None, None),
+    }
+    for name, (host, _) in hosts.items():
+        write_json_atomic(tmp_path / "medium" / "chx" / "exp" / f"{name}__Env-v0__seed0__abc" / "summary.json",
+                          {"experiment": "exp", "algorithm": name, "status": "done", "host": host})
+    df = aggregate.load_records(tmp_path, "medium", "chx").set_index("algorithm")
+    for name, (_, expected) in hosts.items():
+        got = df.loc[name, "machine"]
+        assert (got is None or got != got) if expected is None else got == expected, name

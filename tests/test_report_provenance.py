@@ -45,8 +45,22 @@ def test_provenance_says_how_fast_the_machines_were_and_warns_when_they_differ(m
     assert not any("cpu_probe_s" in ln for ln in report.provenance(older, "ch9", "quick", tmp_path))
     alike = pd.DataFrame({"git_commit": ["abc"] * 4, "cpu_probe_s": [0.010, 0.012, 0.011, None]})
     text = "\n".join(report.provenance(alike, "ch9", "quick", tmp_path))
-    assert "median 0.011 s, from 0.010 to 0.012 s over 3 records (1 older record without the probe)." in text
+    assert ("one machine (a machine not named in the records), median 0.011 s, from 0.010 to 0.012 s over 3 records "
+            "(1 older record without the probe).") in text
     assert "**" not in text
-    mixed = pd.DataFrame({"git_commit": ["abc"] * 3, "cpu_probe_s": [0.010, 0.011, 0.040]})
+    # one machine whose single probes spread with the load: its median speaks for it, no warning
+    noisy = pd.DataFrame({"git_commit": ["abc"] * 3, "cpu_probe_s": [0.010, 0.011, 0.040], "machine": ["EPYC at 2596 MHz"] * 3})
+    text = "\n".join(report.provenance(noisy, "ch9", "quick", tmp_path))
+    assert "one machine (EPYC at 2596 MHz), median 0.011 s, from 0.010 to 0.040 s over 3 records." in text
+    assert "**" not in text
+    # two machines: each has its line, and medians 2.5x apart are flagged
+    mixed = pd.DataFrame({"git_commit": ["abc"] * 5, "cpu_probe_s": [0.010, 0.011, 0.012, 0.030, 0.025],
+                          "machine": ["EPYC at 2596 MHz"] * 3 + ["EPYC at 1996 MHz"] * 2})
     text = "\n".join(report.provenance(mixed, "ch9", "quick", tmp_path))
-    assert "**The slowest machine took 4.0× the fastest's time" in text
+    assert ("2 machines: EPYC at 2596 MHz: median 0.011 s, from 0.010 to 0.012 s over 3 records; "
+            "EPYC at 1996 MHz: median 0.028 s, from 0.025 to 0.030 s over 2 records.") in text
+    assert "**The slowest machine's median probe is 2.5× the fastest's" in text
+    # two machines of like speed: named, not flagged
+    like = mixed.assign(cpu_probe_s=[0.010, 0.011, 0.012, 0.013, 0.012])
+    text = "\n".join(report.provenance(like, "ch9", "quick", tmp_path))
+    assert "2 machines" in text and "alike in speed by this probe" in text and "**" not in text
