@@ -137,6 +137,16 @@ def test_first_solved_hours_is_the_first_evaluation_at_half_success_or_none():
     assert got[1] == (None, pytest.approx(0.25))
 
 
+def test_machines_of_counts_each_arms_complete_runs_per_machine():
+    recs = pd.DataFrame({"experiment": ["ppo_ik"] * 4 + ["ppo_joint"],
+                         "state": ["complete", "complete", "complete", "running", "complete"],
+                         "machine": ["EPYC at 2596 MHz", "EPYC at 1996 MHz", "EPYC at 2596 MHz", "EPYC at 1996 MHz", None]})
+    assert C.machines_of(recs, "ppo_ik") == "EPYC at 2596 MHz (2), EPYC at 1996 MHz (1)"
+    assert C.machines_of(recs, "ppo_joint") == "not recorded"
+    assert C.machines_of(recs.drop(columns="machine"), "ppo_ik") == "not recorded"
+    assert C.machines_of(recs.assign(machine=["a", None, "a", "b", "c"]), "ppo_ik") == "a (2), not recorded (1)"
+
+
 def test_the_figure_band_is_the_95_percent_t_interval_over_seeds():
     from reproductions.ch4.fig_4_3_4_4 import mean_on_grid
 
@@ -217,6 +227,7 @@ def test_reproduce_ch4_smoke(tmp_path):
     assert_generated(report, IDS, accepted=("generated", "partial"))
     for stem in ("fig_2_1", "fig_4_1", "fig_4_2", "fig_4_3", "fig_4_4", "terminations", "smoothness", "narrowness"):
         assert_figure(out, stem, report)
+    assert report.count("Machines of the complete runs") == 2  # Figs 4.3 and 4.4 say where each arm ran
     for table in ("terminations.csv", "smoothness.csv", "fig_4_3_at_T.csv", "fig_4_4_at_T.csv", "narrowness.csv"):
         assert (out / "tables" / table).exists(), table
     # the termination causes and smoothness reached the curves

@@ -6,7 +6,9 @@ Readings (written down here and in the report):
 * Equal wall-clock time. Figures 4.3 and 4.4 compare the variants in hours. A comparison is made at
   the common horizon ``T``: the shortest of the compared runs' wall-clock times, so that every run
   has data up to ``T``. Wall-clock time is the harness's ``wall_time_s`` (training plus periodic
-  evaluation, on this machine, two jobs at a time).
+  evaluation, one core per run, two jobs at a time). Runs of one profile may come from several sessions'
+  machines; the figures list each arm's machines (:func:`machines_of`) and the report's head compares
+  their speed.
 * A run's value at ``T`` is the mean of its last :data:`WINDOW` evaluations at or before ``T``
   (with 5 episodes per evaluation, 15 episodes per seed): one evaluation is too noisy for rates.
 * "Task-solving": a success rate of at least :data:`SOLVED` (0.5) over those episodes.
@@ -69,6 +71,20 @@ def unfinished(recs: pd.DataFrame, experiments: list[str]) -> int:
     if recs.empty:
         return 0
     return int((recs[recs["experiment"].isin(experiments)]["state"] != "complete").sum())
+
+
+def machines_of(recs: pd.DataFrame, experiment: str) -> str:
+    """The machines the complete records of ``experiment`` ran on (``machine``: CPU model and clock) with
+    their counts, e.g. ``"AMD EPYC at 2596 MHz (4), AMD EPYC at 1996 MHz (1)"``; ``"not recorded"`` when no
+    record names one. A wall-clock comparison is fair only between arms that ran on machines alike."""
+    if recs.empty or "machine" not in recs:
+        return "not recorded"
+    sub = recs[(recs["experiment"] == experiment) & (recs["state"] == "complete")]
+    counts = sub["machine"].dropna().value_counts()
+    if counts.empty:
+        return "not recorded"
+    missing = len(sub) - int(counts.sum())
+    return ", ".join(f"{m} ({n})" for m, n in counts.items()) + (f", not recorded ({missing})" if missing else "")
 
 
 def prepare_curves(cur: pd.DataFrame) -> pd.DataFrame:

@@ -132,7 +132,7 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
     incomplete = common.unfinished(recs, exps)
     status = "generated" if len(present) == 2 and not incomplete else "partial"
     md = [f"Deterministic evaluation every `eval_freq` steps ({ctx.profile} profile). Left: against wall-clock time "
-          "(training and evaluation, this machine, two jobs at once); right: against env steps. "
+          "(training and evaluation, one core per run beside another job, on the machines listed below); right: against env steps. "
           f"Values at the common horizon T = {common.fmt(T, 3)} h are the mean of each run's last {common.WINDOW} evaluations "
           f"up to T; a success rate of {common.SOLVED} counts as solving the task.", ""]
     md += [f"- {v.line()}" for v in verdicts]
@@ -143,6 +143,9 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
             cells = [f"seed {seed}: {common.fmt(h, 3)} h" if h is not None else f"seed {seed}: not within {common.fmt(length, 3)} h"
                      for seed, (h, length) in sorted(per_seed.items())]
             md.append(f"- {labels[exp]}: " + "; ".join(cells) + f" ({sum(h is not None for h, _ in per_seed.values())} of {len(per_seed)} runs)")
+    md += ["", "Machines of the complete runs (CPU model and clock; wall-clock times compare fairly only between like "
+           "machines, see the machine-speed line at the top): "
+           + "; ".join(f"{labels[exp]}: {common.machines_of(recs, exp)}" for exp in exps) + "."]
     if incomplete:
         md += ["", f"{incomplete} run(s) are incomplete and drawn as far as they got."]
     if len(present) < 2:
