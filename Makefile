@@ -8,6 +8,8 @@ EXECUTOR ?= local
 WORKERS ?=
 RESULTS ?= results
 ARGS ?=
+# pytest-xdist processes for `make test` (0: one process); the Ray tests share one of them
+TEST_WORKERS ?= 2
 export AZIZ_DATA_DIR ?= $(abspath ../shared/data)
 WORKERS_FLAG := $(if $(WORKERS),--workers $(WORKERS),)
 
@@ -55,8 +57,8 @@ setup: $(VENV)/.installed ## create .venv (if missing) and install the project w
 lint: setup ## ruff (pyflakes, pycodestyle, import order, pyupgrade, bugbear; settings in pyproject.toml)
 	$(VENV)/bin/ruff check .
 
-test: setup lint ## lint, then the test suite (about 20 minutes on 2 cores)
-	$(PYTHON) -m pytest -q $(ARGS)
+test: setup lint ## lint, then the test suite, TEST_WORKERS=2 processes (serial: TEST_WORKERS=0)
+	$(PYTHON) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup $(ARGS)
 
 test-fast: setup ## the tests that take seconds (no sweeps, no Ray)
 	$(PYTHON) -m pytest -q -m "not slow and not ray" $(ARGS)

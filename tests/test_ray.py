@@ -15,7 +15,7 @@ from harness.rl import STOP_HOOK_ENV, STOP_MARKER
 from tests.helpers import curve_without_times, metrics_without_times
 
 ray = pytest.importorskip("ray")
-pytestmark = pytest.mark.ray
+pytestmark = [pytest.mark.ray, pytest.mark.xdist_group("ray")]  # one xdist worker runs every Ray test, one after another
 
 
 @pytest.fixture(scope="module")

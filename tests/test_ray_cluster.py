@@ -27,7 +27,7 @@ from tests.conftest import slack
 from tests.helpers import curve_without_times, metrics_without_times
 
 ray = pytest.importorskip("ray")
-pytestmark = [pytest.mark.ray, pytest.mark.slow]
+pytestmark = [pytest.mark.ray, pytest.mark.slow, pytest.mark.xdist_group("ray")]  # the Ray tests share one xdist worker
 
 RAY = str(Path(sys.executable).with_name("ray"))
 
