@@ -342,13 +342,21 @@ experiments:
   td3_joint:
     kind: rl
     description: TD3 with joint-position control, shaped reward (Fig 4.4, smoothness)
-    algorithms: [td3]
-    envs: [PandaPickPlaceWall-shaped-v0]
+    algorithms: [td3, td3_joint_t17]  # td3 in smoke, quick and full; the search's td3_joint_t17 in medium
+    envs: [PandaPickPlaceWall-shaped-v0, PandaPickPlaceWall-shaped-fixed-overwall-v0]  # the second in medium only
     thesis_ids: ["Fig 4.4", "Smoothness"]
     profiles:
-      smoke: {<<: *smoke_joint, hyperparams: {td3: {learning_starts: 128, batch_size: 32}}}
-      quick: {<<: *quick, total_timesteps: 40000, eval_freq: 4000, checkpoint_freq: 20000, estimated_steps_per_s: {td3: 50}}
-      full: {<<: *full, total_timesteps: 400000, eval_freq: 20000, checkpoint_freq: 50000, estimated_steps_per_s: {td3: 42}}
+      smoke: {<<: *smoke_joint, algorithms: [td3], envs: [PandaPickPlaceWall-shaped-v0], hyperparams: {td3: {learning_starts: 128, batch_size: 32}}}
+      quick: {<<: *quick, algorithms: [td3], envs: [PandaPickPlaceWall-shaped-v0], total_timesteps: 40000, eval_freq: 4000, checkpoint_freq: 20000, estimated_steps_per_s: {td3: 50}}
+      # The claim profile's TD3 arm (issue 13), by the PPO arm's rule: the matched search's best trial by its
+      # ranking (search.py), td3_joint_t17 (lifts the cube in two of its last three evaluations, return 7.3;
+      # no trial succeeds), under ppo_ik_t25's reward weights on the PPO-IK arm's task, 3 seeds, evaluation
+      # over 10 episodes 16 times a run. Steps for about the PPO arms' hour: t17 (400-300 networks, batch 256)
+      # ran its 17500 learning steps after the 10000 random ones at 36 steps/s (evaluation included, beside
+      # one other job), so 140000 steps (~65 min).
+      medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, algorithms: [td3_joint_t17], envs: [PandaPickPlaceWall-shaped-fixed-overwall-v0],
+               total_timesteps: 140000, eval_freq: 8750, checkpoint_freq: 35000, estimated_steps_per_s: {td3_joint_t17: 36}}
+      full: {<<: *full, algorithms: [td3], envs: [PandaPickPlaceWall-shaped-v0], total_timesteps: 400000, eval_freq: 20000, checkpoint_freq: 50000, estimated_steps_per_s: {td3: 42}}
   td3_ik:
     kind: rl
     description: TD3-IK (RL-IK), shaped reward (Fig 4.4, smoothness)
