@@ -360,13 +360,21 @@ experiments:
   td3_ik:
     kind: rl
     description: TD3-IK (RL-IK), shaped reward (Fig 4.4, smoothness)
-    algorithms: [td3]
-    envs: [PandaPickPlaceWallIK-shaped-v0]
+    algorithms: [td3, td3_ik_t01]  # td3 in smoke, quick and full; the search's td3_ik_t01 in medium
+    envs: [PandaPickPlaceWallIK-shaped-v0, PandaPickPlaceWallIK-shaped-fixed-overwall-v0]  # the second in medium only
     thesis_ids: ["Fig 4.4", "Smoothness"]
     profiles:
-      smoke: {<<: *smoke_ik, hyperparams: {td3: {learning_starts: 8, batch_size: 8}}}
-      quick: {<<: *quick, total_timesteps: 7000, eval_freq: 700, checkpoint_freq: 1400, estimated_steps_per_s: {td3: 10}}
-      full: {<<: *full, total_timesteps: 70000, eval_freq: 3500, checkpoint_freq: 7000, estimated_steps_per_s: {td3: 11}}
+      smoke: {<<: *smoke_ik, algorithms: [td3], envs: [PandaPickPlaceWallIK-shaped-v0], hyperparams: {td3: {learning_starts: 8, batch_size: 8}}}
+      quick: {<<: *quick, algorithms: [td3], envs: [PandaPickPlaceWallIK-shaped-v0], total_timesteps: 7000, eval_freq: 700, checkpoint_freq: 1400, estimated_steps_per_s: {td3: 10}}
+      # The claim profile's TD3-IK arm (issue 13), by the PPO arm's rule: the matched search's best trial by its
+      # ranking (search.py; over search_td3_ik_overwall's 30 trials, the arm's task), td3_ik_t01 (lifts the
+      # cube in each of its last three evaluations, return 9.8, then crashes into the wall; no trial
+      # succeeds), under ppo_ik_t25's reward weights on the PPO-IK arm's task, 3 seeds, evaluation over 10
+      # episodes 16 times a run. Moves for about the other arms' hour: t01 (400-300 networks, batch 64) ran
+      # its last 1500 moves at 8.5 moves/s (evaluation included, beside one other job), so 32000 moves (~63 min).
+      medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, algorithms: [td3_ik_t01], envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0],
+               total_timesteps: 32000, eval_freq: 2000, checkpoint_freq: 4000, estimated_steps_per_s: {td3_ik_t01: 8.5}}
+      full: {<<: *full, algorithms: [td3], envs: [PandaPickPlaceWallIK-shaped-v0], total_timesteps: 70000, eval_freq: 3500, checkpoint_freq: 7000, estimated_steps_per_s: {td3: 11}}
   reward_naive:
     kind: rl
     description: PPO-IK with the naive reward of Section 2.1.4.2 (terminations; the shaped side is ppo_ik)
