@@ -143,8 +143,8 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
             cells = [f"seed {seed}: {common.fmt(h, 3)} h" if h is not None else f"seed {seed}: not within {common.fmt(length, 3)} h"
                      for seed, (h, length) in sorted(per_seed.items())]
             md.append(f"- {labels[exp]}: " + "; ".join(cells) + f" ({sum(h is not None for h, _ in per_seed.values())} of {len(per_seed)} runs)")
-    md += ["", "Machines of the complete runs (CPU model and clock; wall-clock times compare fairly only between like "
-           "machines, see the machine-speed line at the top): "
+    md += ["", "Machines of the complete runs (CPU model and clock, where the records hold them; wall-clock times compare "
+           "fairly only between like machines): "
            + "; ".join(f"{labels[exp]}: {common.machines_of(recs, exp)}" for exp in exps) + "."]
     if incomplete:
         md += ["", f"{incomplete} run(s) are incomplete and drawn as far as they got."]
