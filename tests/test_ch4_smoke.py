@@ -374,3 +374,18 @@ def test_rollout_names_what_a_directory_lacks(tmp_path, capsys):
     assert "has no best_model.zip" in capsys.readouterr().err
     assert rollout.main([str(tmp_path), "--checkpoint"]) == 2
     assert "has no checkpoint" in capsys.readouterr().err
+
+
+def test_a_figure_without_records_says_how_many_runs_the_profile_defines(tmp_path):
+    from harness.config import load_chapter
+    from harness.report import ReportContext, load_reference
+    from reproductions.ch4 import fig_4_3_4_4
+
+    def ctx(profile):
+        return ReportContext("ch4", profile, tmp_path, load_chapter("ch4"), load_reference("ch4"), tmp_path / profile / "ch4")
+
+    medium = {a.id: a for a in fig_4_3_4_4.build(ctx("medium"))}
+    assert medium["Fig 4.3"].status == "not run"
+    assert "The profile defines 5 of `ppo_joint` and 5 of `ppo_ik`" in medium["Fig 4.3"].markdown
+    assert "The profile defines 3 of `td3_joint` and 3 of `td3_ik`" in medium["Fig 4.4"].markdown
+    assert "python -m harness status ch4 --profile medium" in medium["Fig 4.4"].markdown
