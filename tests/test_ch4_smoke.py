@@ -389,3 +389,11 @@ def test_a_figure_without_records_says_how_many_runs_the_profile_defines(tmp_pat
     assert "The profile defines 5 of `ppo_joint` and 5 of `ppo_ik`" in medium["Fig 4.3"].markdown
     assert "The profile defines 3 of `td3_joint` and 3 of `td3_ik`" in medium["Fig 4.4"].markdown
     assert "python -m harness status ch4 --profile medium" in medium["Fig 4.4"].markdown
+
+
+def test_step_axis_labels_are_short_counts():
+    from reproductions.ch4.fig_4_3_4_4 import _mantissa, short_count
+
+    assert [short_count(v) for v in (500, 3000, 20000, 49152, 1e6, 1.5e6, 0, float("nan"))] == \
+        ["500", "3k", "20k", "49.2k", "1M", "1.5M", "", ""]
+    assert [_mantissa(v) for v in (2000, 19999.9, 5e4, 3e3, 1e5)] == [2, 2, 5, 3, 1]

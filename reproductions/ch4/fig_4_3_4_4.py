@@ -59,6 +59,21 @@ def mean_on_grid(cur: pd.DataFrame, experiment: str, x: str, metric: str, n: int
     return grid, ys.mean(axis=0), half, n_runs
 
 
+def _mantissa(v: float) -> int:
+    """The leading digit of ``v`` (> 0) rounded, e.g. 2 for 2000 or 1.99e4."""
+    return int(round(v / 10 ** np.floor(np.log10(v) + 1e-9)))
+
+
+def short_count(v: float) -> str:
+    """A step count as a short tick label: 500, 3k, 20k, 1.5M."""
+    if not np.isfinite(v) or v <= 0:
+        return ""
+    for div, suffix in ((1e6, "M"), (1e3, "k")):
+        if v >= div:
+            return f"{v / div:.3g}{suffix}"
+    return f"{v:.3g}"
+
+
 def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None) -> bool:
     """Draw one panel; True where it also shows each run's evaluations as dots."""
     dots = False
@@ -76,7 +91,13 @@ def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None) -> bool:
             for r in runs:
                 ax.plot(r[x].astype(float), r[metric].astype(float), ls="none", marker="o", ms=3.5, color=c, alpha=0.7)
     if x == "step":
+        from matplotlib.ticker import FuncFormatter
+
         ax.set_xscale("log")
+        # short labels (3k, 20k, 1M) at the decades and at 2 and 5 between them: matplotlib's own labels
+        # every minor tick in full where the runs span about one decade, and they overlap
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: short_count(v)))
+        ax.xaxis.set_minor_formatter(FuncFormatter(lambda v, _: short_count(v) if _mantissa(v) in (2, 5) else ""))
         ax.set_xlabel("env steps (RL-IK: moves), log scale")
     else:
         ax.set_xlabel("wall-clock time [h]")
