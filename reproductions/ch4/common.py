@@ -30,6 +30,8 @@ import pandas as pd
 
 from harness import verdicts as V
 from harness.aggregate import load_curves, load_records
+from harness.config import jobs_for
+from harness.errors import ConfigError
 from harness.report import ReportContext, steps_label
 from harness.verdicts import Verdict
 
@@ -71,6 +73,14 @@ def unfinished(recs: pd.DataFrame, experiments: list[str]) -> int:
     if recs.empty:
         return 0
     return int((recs[recs["experiment"].isin(experiments)]["state"] != "complete").sum())
+
+
+def defined_runs(ctx: ReportContext, experiment: str) -> int:
+    """How many runs the report's profile defines for ``experiment`` (0 where it has no such profile)."""
+    try:
+        return len(jobs_for(f"{ctx.chapter}/{experiment}", ctx.profile)[1])
+    except ConfigError:
+        return 0
 
 
 def machines_of(recs: pd.DataFrame, experiment: str) -> str:

@@ -18,8 +18,6 @@ import pandas as pd
 from scipy import stats
 
 from harness import plotting
-from harness.config import jobs_for
-from harness.errors import ConfigError
 from harness.records import write_csv_atomic
 from harness.report import Artefact, ReportContext
 from reproductions.ch4 import common
@@ -110,14 +108,6 @@ def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None) -> bool:
     return dots
 
 
-def _defined_runs(ctx: ReportContext, experiment: str) -> int:
-    """How many runs the profile defines for ``experiment`` (0 where it has no such profile)."""
-    try:
-        return len(jobs_for(f"{ctx.chapter}/{experiment}", ctx.profile)[1])
-    except ConfigError:
-        return 0
-
-
 def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFrame) -> Artefact:
     joint_exp, ik_exp = common.FIGURE_PAIRS[fid]
     exps = [joint_exp, ik_exp]
@@ -127,7 +117,7 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
     thesis = ref.get("short", "")
     present = [e for e in exps if not cur.empty and e in set(cur["experiment"])]
     if not present:
-        defined = {e: _defined_runs(ctx, e) for e in exps}
+        defined = {e: common.defined_runs(ctx, e) for e in exps}
         said = " and ".join(f"{n} of `{e}`" for e, n in defined.items() if n)
         more = (f" The profile defines {said} (`python -m harness status {ctx.chapter} --profile {ctx.profile}`"
                 " lists them)." if said else "")

@@ -116,8 +116,10 @@ def build(ctx: ReportContext) -> Artefact:
     md += ["| " + " | ".join(str(c) for c in r) + " |" for r in md_rows]
     md += [""] + [f"- {v.line()}" for v in verdicts]
     if len(present) < 2:
-        md += ["", f"Only `{present[0]}` has records; the comparison needs both `{naive_exp}` and `{shaped_exp}` "
-               f"(run `python -m harness run ch4 --profile {ctx.profile}`)."]
+        missing = next(e for e in exps if e != present[0])
+        how = (f"run `python -m harness run ch4 --profile {ctx.profile}`" if common.defined_runs(ctx, missing)
+               else f"the {ctx.profile} profile defines no `{missing}` runs; the quick and full profiles do")
+        md += ["", f"Only `{present[0]}` has records; the comparison needs both `{naive_exp}` and `{shaped_exp}` ({how})."]
     md += ["", f"Thesis (lines {ref.get('lines', '')}): " + " ".join(f"“{s['text'].strip()}”" for s in ref.get("statements", []))]
     last = {r["experiment"]: r for r in rows if r["when"] == "last evaluations"}
     ours = "; ".join(f"{labels[e]}: early ends {common.fmt(last[e]['early_ends'])}, wall {common.fmt(last[e]['collision_with_wall'])}"
