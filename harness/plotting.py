@@ -57,6 +57,15 @@ def save(fig, stem: Path) -> list[Path]:
     return paths
 
 
-def budget_note(ax, text: str) -> None:
-    """A small grey label in the corner: the budget a figure was made with."""
+def budget_note(ax, text: str, below: bool = False) -> None:
+    """A small grey label with the budget a figure was made with.
+
+    By default it sits in the axes' lower-right corner. ``below=True`` puts it under the x-axis label instead,
+    right-aligned with the axes, where no data can lie (for panels whose lines run along their lower edge, such
+    as a success rate that stays at 0).
+    """
+    if below:
+        ax.annotate(text, xy=(1.0, 0.0), xycoords=("axes fraction", ax.xaxis.label), xytext=(0, -2),
+                    textcoords="offset points", ha="right", va="top", fontsize=6, color="0.45")
+        return
     ax.text(0.99, 0.01, text, transform=ax.transAxes, ha="right", va="bottom", fontsize=6, color="0.45")

@@ -35,3 +35,26 @@ def test_an_empty_frame_fails_and_a_drawn_figure_passes(tmp_path):
     assert_figure(tmp_path, "f", report="![f](figures/f.png)")
     with pytest.raises(AssertionError, match="not shown"):
         assert_figure(tmp_path, "f", report="no image here")
+
+
+def test_budget_note_below_lies_under_the_x_label_and_outside_the_data(tmp_path):
+    """``below=True`` keeps the note off a line at the panel's lower edge (a success rate that stays at 0)."""
+    plotting.style()
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3))
+    for ax in axes:
+        ax.plot([0, 1, 2], [0, 0, 0])
+        ax.set_xlabel("env steps (RL-IK: moves), log scale")
+    plotting.budget_note(axes[0], "inside: a long budget label")
+    plotting.budget_note(axes[1], "below: a long budget label", below=True)
+    fig.tight_layout()
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    inside, below = axes[0].texts[-1], axes[1].texts[-1]
+    box_in = inside.get_window_extent(renderer)
+    assert box_in.overlaps(axes[0].get_window_extent(renderer))  # the corner note sits on the data area
+    box = below.get_window_extent(renderer)
+    assert not box.overlaps(axes[1].get_window_extent(renderer))
+    assert not box.overlaps(axes[1].xaxis.label.get_window_extent(renderer))
+    assert box.y1 <= axes[1].xaxis.label.get_window_extent(renderer).y0 + 1e-6
+    assert abs(box.x1 - axes[1].get_window_extent(renderer).x1) < 1.0  # right-aligned with the axes
+    plt.close(fig)

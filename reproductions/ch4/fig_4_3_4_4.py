@@ -137,7 +137,7 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
         dots |= _draw(axes[i, 0], cur, exps, labels, "hours", metric, ylabel, T)
         dots |= _draw(axes[i, 1], cur, exps, labels, "step", metric, ylabel)
     axes[0, 0].legend(loc="best")
-    plotting.budget_note(axes[1, 1], common.budget_label(ctx.profile, budget))
+    plotting.budget_note(axes[1, 1], common.budget_label(ctx.profile, budget), below=True)
     fig.suptitle(f"Figure {fid.split()[1]} ({ctx.profile} profile): mean and 95 % t-interval over seeds; legend: (seeds); "
                  + ("dots: each run's evaluations; " if dots else "") + "dashed: common horizon T",
                  fontsize=9)
