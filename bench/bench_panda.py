@@ -3,6 +3,7 @@
 Usage::
 
     python bench/bench_panda.py [--episodes 20] [--rounds 3] [--out results/bench/panda.json]
+                                [--record results/medium/ch4/env_speed.json]
 
 The same moves (single random moves, each from a reset with its own seed, and two scripted
 8-move episodes; in the joint env single random control steps) run through
@@ -16,13 +17,19 @@ The same moves (single random moves, each from a reset with its own seed, and tw
 
 Rounds alternate the variants, so load from other processes falls on all alike; the rates are
 moves (IK env) or control steps (joint env) per second spent in ``step()``, the ratio is over the
-reference's rate in the same run. Goal (issue 13): >= 3x the moves per second of the reference.
+reference's rate in the same run. Goal: >= 3x the moves per second of the reference.
+
+Then, apart from the rates (timing each call costs time), where a step's time goes: the PyBullet calls,
+the IK iterates and the rest, and in the IK env the physics steps of each phase of a move (driving to the
+IK iterates, settling, the gripper). stepSimulation's share bounds what any execution of the same physics
+can gain. ``--record`` writes the result where the chapter 4 report reads it (its "Env speed" section).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import time
@@ -35,8 +42,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from bench.panda_reference import ReferenceIKEnv, ReferenceJointEnv  # noqa: E402
 from envs.panda.pick_place import PandaPickPlaceWallEnv, PandaPickPlaceWallIKEnv  # noqa: E402
 from envs.panda.scripted import scripted_ik_policy  # noqa: E402
+from harness import versions  # noqa: E402
+from harness.records import write_json_atomic  # noqa: E402
 
 GOAL_RATIO = 3.0
+# the PyBullet calls the envs make every physics step or move, timed one by one in the breakdown
+TIMED_CALLS = {"stepSimulation": "physics (stepSimulation)", "getContactPoints": "contact queries",
+               "getJointStates": "joint-state reads", "setJointMotorControlArray": "motor commands"}
 
 
 def _moves(env, n: int, scripted: bool):
@@ -59,11 +71,94 @@ def _moves(env, n: int, scripted: bool):
     return moves, seconds, ends
 
 
+def breakdown(make_env, n: int, scripted: bool) -> dict:
+    """Where a step's time goes: the same moves as ``_moves`` with the PyBullet calls, the IK iterates and
+    (IK env) the phases of a move timed one by one. Returns seconds per step of each part and the physics steps
+    per step of each phase. Timed apart from the rates, since timing every call costs time itself."""
+    import pybullet
+
+    from envs.panda import kinematics as K
+    from envs.panda.scene import ARM_JOINTS
+
+    env = make_env()
+    seconds: dict[str, float] = dict.fromkeys([*TIMED_CALLS.values(), "IK iterates (LM)"], 0.0)
+    phases: dict[str, list] = {}
+    originals = {name: getattr(pybullet, name) for name in TIMED_CALLS}
+    original_iterates = K.ik_iterates
+
+    def timed(name, f):
+        def call(*a, **k):
+            t0 = time.perf_counter()
+            try:
+                return f(*a, **k)
+            finally:
+                seconds[TIMED_CALLS[name]] += time.perf_counter() - t0
+        return call
+
+    def timed_iterates(*a, **k):
+        it = original_iterates(*a, **k)
+        while True:
+            t0 = time.perf_counter()
+            try:
+                x = next(it)
+            except StopIteration:
+                return
+            finally:
+                seconds["IK iterates (LM)"] += time.perf_counter() - t0
+            yield x
+
+    def phase(name_of, f):
+        def call(*a, **k):
+            n0 = env._n_physics
+            out = f(*a, **k)
+            phases.setdefault(name_of(*a), [0])[0] += env._n_physics - n0
+            return out
+        return call
+
+    try:
+        for name, f in originals.items():
+            setattr(pybullet, name, timed(name, f))
+        K.ik_iterates = timed_iterates
+        if hasattr(env, "_drive_to"):
+            env._drive_to = phase(lambda *a: "drive to the IK iterates", env._drive_to)
+            env._hold = phase(lambda secs, deadline, joints, *a: "settle" if list(joints) == list(ARM_JOINTS) else "gripper",
+                              env._hold)
+        steps, total, _ = _moves(env, n, scripted)
+    finally:
+        for name, f in originals.items():
+            setattr(pybullet, name, f)
+        K.ik_iterates = original_iterates
+        env.close()
+    physics = sum(v[0] for v in phases.values()) or None
+    seconds = {k: v / steps for k, v in seconds.items() if v > 0}
+    seconds["other Python (observation, reward, smoothness, env logic)"] = total / steps - sum(seconds.values())
+    return {"steps": steps, "seconds_per_step": total / steps, "parts_s": seconds,
+            "physics_steps_per_step": {k: v[0] / steps for k, v in phases.items()} if physics else {}}
+
+
+def _print_breakdown(name: str, unit: str, b: dict) -> None:
+    total = b["seconds_per_step"]
+    print(f"\n{name}: where a {unit}'s time goes ({b['steps']} {unit}s, {1000 * total:.2f} ms each, timed call by call)")
+    for part, sec in b["parts_s"].items():
+        print(f"  {part:58s} {1000 * sec:8.2f} ms  {100 * sec / total:5.1f} %")
+    if b["physics_steps_per_step"]:
+        n = sum(b["physics_steps_per_step"].values())
+        print(f"  physics steps per {unit}: {n:.0f} = " + ", ".join(
+            f"{k} {v:.0f} ({100 * v / n:.0f} %)" for k, v in b["physics_steps_per_step"].items()))
+    share = b["parts_s"].get(TIMED_CALLS["stepSimulation"], 0.0) / total
+    if share:
+        print(f"  the same physics cannot run faster than x{1 / share:.2f} this execution (stepSimulation alone "
+              f"takes {100 * share:.0f} %)")
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--episodes", type=int, default=20, help="random single moves per variant and round (plus 2 scripted episodes)")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--out", default="results/bench/panda.json")
+    ap.add_argument("--record", type=Path, default=None,
+                    help="also write the result here as a chapter 4 record that its report reads "
+                         "(results/<profile>/ch4/env_speed.json)")
     args = ap.parse_args(argv)
     if args.episodes < 1 or args.rounds < 1:
         ap.error(f"--episodes and --rounds must be >= 1; got {args.episodes}, {args.rounds}")
@@ -88,7 +183,9 @@ def main(argv=None) -> dict:
     for env in envs.values():
         env.close()
     rates = {k: m / s for k, (m, s) in totals.items()}
-    out = {"machine": platform.platform(), "python": platform.python_version(), "episodes": args.episodes,
+    out = {"machine": platform.platform(), "python": platform.python_version(), "host": versions.host(),
+           "commit": versions.git_commit(), "date": time.strftime("%Y-%m-%d", time.gmtime()),
+           "load_average": os.getloadavg()[0], "episodes": args.episodes,
            "rounds": args.rounds, "rates": rates, "unit": {k: "control steps/s" if k.startswith("joint") else "moves/s"
                                                            for k in rates}}
     print(f"{'variant':36s} {'rate':>9s}  {'x reference':>11s}")
@@ -111,8 +208,19 @@ def main(argv=None) -> dict:
           f"{out['ratio']['IK env, current']:.2f}x, joint_speed 2.0 {out['ratio']['IK env, current, joint_speed 2.0']:.2f}x: "
           f"{'met' if best >= GOAL_RATIO else 'not met'}")
     out["goal"] = {"goal_ratio": GOAL_RATIO, "same_physics_ratio": out["ratio"]["IK env, current"], "met": best >= GOAL_RATIO}
+    out["breakdown"] = {}
+    for name, (unit, n, scripted) in {"IK env, current, random moves": ("move", args.episodes, False),
+                                      "IK env, current, scripted episodes": ("move", 2, True),
+                                      "joint env, current": ("control step", 5 * args.episodes, False)}.items():
+        make = variants[name.split(",")[0] + ", current"]
+        out["breakdown"][name] = b = breakdown(make, n, scripted)
+        _print_breakdown(name, unit, b)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(out, indent=2) + "\n")
+    if args.record is not None:
+        args.record.parent.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(args.record, out)
+        print(f"wrote {args.record}")
     return out
 
 

@@ -53,3 +53,40 @@ def test_joint_speed_is_checked():
     for bad in (0.0, -1.0, 3.0, float("nan"), True):
         with pytest.raises(ValueError, match="joint_speed must lie in"):
             PandaPickPlaceWallIKEnv(joint_speed=bad)
+
+
+def test_breakdown_accounts_for_every_physics_step_and_restores_pybullet(monkeypatch):
+    """bench_panda's breakdown: the phases' physics steps add up to the physics steps actually taken (counted
+    here on our own), the parts to the step's time, and the timed PyBullet calls and IK iterates are put back."""
+    import pybullet
+
+    from bench import bench_panda
+    from envs.panda import kinematics as K
+
+    original = pybullet.stepSimulation
+    count = [0]
+
+    def counted(*a, **k):
+        count[0] += 1
+        return original(*a, **k)
+
+    monkeypatch.setattr(pybullet, "stepSimulation", counted)
+    before = (pybullet.stepSimulation, pybullet.getContactPoints, pybullet.getJointStates, K.ik_iterates)
+    make = lambda: PandaPickPlaceWallIKEnv(reward="shaped")  # noqa: E731
+    count[0] = 0
+    b = bench_panda.breakdown(make, 2, scripted=True)
+    assert (pybullet.stepSimulation, pybullet.getContactPoints, pybullet.getJointStates, K.ik_iterates) == before
+    assert b["steps"] > 2  # two scripted episodes of several moves
+    phases = b["physics_steps_per_step"]
+    assert set(phases) == {"drive to the IK iterates", "settle", "gripper"}
+    resets = count[0] - round(sum(phases.values()) * b["steps"])
+    assert resets >= 0  # reset() may step the physics too; moves never step it outside the three phases
+    env = make()
+    count[0] = 0
+    env.reset(seed=0)
+    per_reset = count[0]
+    env.close()
+    assert resets == 2 * per_reset
+    assert sum(b["parts_s"].values()) == pytest.approx(b["seconds_per_step"])
+    assert b["parts_s"][bench_panda.TIMED_CALLS["stepSimulation"]] > 0.3 * b["seconds_per_step"]
+    assert b["parts_s"]["IK iterates (LM)"] > 0
