@@ -62,7 +62,7 @@ def _job_wall_time(meta: dict[str, Any]) -> float | None:
     return max(values) if values else None
 
 
-def _machine(meta: dict[str, Any]) -> str | None:
+def machine_name(meta: dict[str, Any]) -> str | None:
     """The record's machine as its CPU model and clock (``host.cpu_model``, ``host.cpu_mhz``), e.g.
     ``"AMD EPYC at 2596 MHz"``; None when the summary holds neither. Hostnames say nothing here: every
     session's machine is called the same."""
@@ -96,7 +96,7 @@ def load_records(results_root: Path, profile: str, chapter: str, experiment: str
             # how fast the machine was when the (last) attempt started; None before records held it
             "cpu_probe_s": recorded_probe(meta),
             # which machine: the probe is compared within and between these (see harness.report.machine_speed)
-            "machine": _machine(meta),
+            "machine": machine_name(meta),
             "path": str(d),
         }
         for k, v in (meta.get("metrics") or {}).items():

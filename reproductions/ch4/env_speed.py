@@ -20,7 +20,7 @@ import json
 import math
 
 from harness import plotting
-from harness.aggregate import _machine
+from harness.aggregate import machine_name
 from harness.report import Artefact, ReportContext
 
 ID = "Env speed"
@@ -85,7 +85,7 @@ def _figure(ctx: ReportContext, rec: dict):
     ax.set_xlim(0, 100)
     ax.set_xlabel("share of a step's time [%]")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
-    ax.set_title(f"Where an env step's time goes (bench_panda, {rec.get('date', '?')}, {_machine(rec) or 'machine unknown'})",
+    ax.set_title(f"Where an env step's time goes (bench_panda, {rec.get('date', '?')}, {machine_name(rec) or 'machine unknown'})",
                  fontsize=9)
     return plotting.save(fig, ctx.figures_dir / "env_speed")
 
@@ -100,7 +100,7 @@ def build(ctx: ReportContext) -> Artefact:
     r, ratio, goal = rec["rates"], rec["ratio"], rec["goal"]
     ends = rec.get("end_difference", {})
     md = [f"Measured by `bench/bench_panda.py` on {rec.get('date', '?')} at commit `{rec.get('commit') or '?'}`, on "
-          f"{_machine(rec) or 'an unrecorded machine'} (load average {rec.get('load_average', float('nan')):.2f} on "
+          f"{machine_name(rec) or 'an unrecorded machine'} (load average {rec.get('load_average', float('nan')):.2f} on "
           f"{(rec.get('host') or {}).get('logical_cpus', '?')} CPUs), {rec.get('rounds', '?')} alternating round(s) of the same "
           f"moves ({rec.get('episodes', '?')} random single moves and 2 scripted episodes a round in the IK env; "
           f"{5 * rec.get('episodes', 0)} random control steps in the joint env). `make bench` measures it again on any machine.", "",
