@@ -65,3 +65,12 @@ def test_no_record_and_a_bad_record(tmp_path):
     (tmp_path / env_speed.RECORD).write_text(json.dumps({"rates": {}}))
     with pytest.raises(ValueError, match="lacks ratio, breakdown, goal"):
         env_speed.build(_ctx(tmp_path))
+
+
+def test_another_profiles_record_is_used_and_named(tmp_path):
+    (tmp_path / "medium" / "ch4").mkdir(parents=True)
+    (tmp_path / "medium" / "ch4" / env_speed.RECORD).write_text(json.dumps(_record(1.1, False)))
+    plotting.style()
+    quick = ReportContext("ch4", "quick", tmp_path, {}, {}, tmp_path / "quick" / "ch4")
+    a = env_speed.build(quick)
+    assert a.status == "generated" and "From `../../medium/ch4/env_speed.json`" in a.markdown

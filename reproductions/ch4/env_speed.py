@@ -1,6 +1,7 @@
 """How fast the chapter 4 envs execute a move, and where a move's time goes (not in the thesis).
 
-The record is ``env_speed.json`` in the report's folder, written by ``python bench/bench_panda.py --record
+The record is ``env_speed.json`` in the report's folder (else another profile's chapter 4 folder: the envs' speed
+does not depend on the profile; the section names the file it read), written by ``python bench/bench_panda.py --record
 results/<profile>/ch4/env_speed.json`` (the same measurement as ``make bench``'s, on one machine at one commit;
 the record names both). It holds:
 
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 from harness import plotting
 from harness.aggregate import machine_name
@@ -47,9 +49,21 @@ def _fmt_ratio(x: float) -> str:
     return f"×{x:.2f}"
 
 
+PROFILES = ("medium", "quick", "full", "smoke")  # where else a report looks for the record, in this order
+
+
+def record_path(ctx: ReportContext) -> Path | None:
+    """The report's own ``env_speed.json``, else another profile's: the envs' speed does not depend on the profile."""
+    for profile in (ctx.profile, *(p for p in PROFILES if p != ctx.profile)):
+        path = ctx.out_dir / RECORD if profile == ctx.profile else Path(ctx.results_root) / profile / "ch4" / RECORD
+        if path.exists():
+            return path
+    return None
+
+
 def read_record(ctx: ReportContext) -> dict | None:
-    path = ctx.out_dir / RECORD
-    if not path.exists():
+    path = record_path(ctx)
+    if path is None:
         return None
     try:
         rec = json.loads(path.read_text())
@@ -99,7 +113,8 @@ def build(ctx: ReportContext) -> Artefact:
                                  f"results/{ctx.profile}/ch4/{RECORD}` measures it (about 3 minutes on an idle machine).")
     r, ratio, goal = rec["rates"], rec["ratio"], rec["goal"]
     ends = rec.get("end_difference", {})
-    md = [f"Measured by `bench/bench_panda.py` on {rec.get('date', '?')} at commit `{rec.get('commit') or '?'}`, on "
+    where = ctx.rel(record_path(ctx))
+    md = [f"From `{where}`, measured by `bench/bench_panda.py` on {rec.get('date', '?')} at commit `{rec.get('commit') or '?'}`, on "
           f"{machine_name(rec) or 'an unrecorded machine'} (load average {rec.get('load_average', float('nan')):.2f} on "
           f"{(rec.get('host') or {}).get('logical_cpus', '?')} CPUs), {rec.get('rounds', '?')} alternating round(s) of the same "
           f"moves ({rec.get('episodes', '?')} random single moves and 2 scripted episodes a round in the IK env; "
