@@ -145,6 +145,9 @@ def test_machines_of_counts_each_arms_complete_runs_per_machine():
     assert C.machines_of(recs, "ppo_joint") == "not recorded"
     assert C.machines_of(recs.drop(columns="machine"), "ppo_ik") == "not recorded"
     assert C.machines_of(recs.assign(machine=["a", None, "a", "b", "c"]), "ppo_ik") == "a (2), not recorded (1)"
+    assert C.machines_of(recs, "td3_joint") == "no complete runs"  # an arm without runs is not "not recorded"
+    assert C.machines_of(recs.assign(state="running"), "ppo_joint") == "no complete runs"
+    assert C.machines_of(recs.iloc[0:0], "ppo_ik") == "no complete runs"
 
 
 def test_the_figure_band_is_the_95_percent_t_interval_over_seeds():

@@ -85,11 +85,14 @@ def defined_runs(ctx: ReportContext, experiment: str) -> int:
 
 def machines_of(recs: pd.DataFrame, experiment: str) -> str:
     """The machines the complete records of ``experiment`` ran on (``machine``: CPU model and clock) with
-    their counts, e.g. ``"AMD EPYC at 2596 MHz (4), AMD EPYC at 1996 MHz (1)"``; ``"not recorded"`` when no
-    record names one. A wall-clock comparison is fair only between arms that ran on machines alike."""
-    if recs.empty or "machine" not in recs:
+    their counts, e.g. ``"AMD EPYC at 2596 MHz (4), AMD EPYC at 1996 MHz (1)"``; ``"no complete runs"`` when
+    there are none, ``"not recorded"`` when no record names one. A wall-clock comparison is fair only between
+    arms that ran on machines alike."""
+    sub = recs[(recs["experiment"] == experiment) & (recs["state"] == "complete")] if not recs.empty else recs
+    if sub.empty:
+        return "no complete runs"
+    if "machine" not in sub:
         return "not recorded"
-    sub = recs[(recs["experiment"] == experiment) & (recs["state"] == "complete")]
     counts = sub["machine"].dropna().value_counts()
     if counts.empty:
         return "not recorded"
