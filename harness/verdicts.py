@@ -286,8 +286,8 @@ def combine(parts: Iterable[Verdict], claim: str = "", *, profile: str, note: st
     else:
         label = NOT_RESOLVED
     effects = tuple(e for p in parts for e in p.effects)
-    notes = [p.note for p in parts if p.note]
-    return Verdict(label, claim, effects, "; ".join([note] * bool(note) + notes), profile, quote, parts)
+    notes = list(dict.fromkeys(n for n in [note, *(p.note for p in parts)] if n))  # each note once, in order
+    return Verdict(label, claim, effects, "; ".join(notes), profile, quote, parts)
 
 
 def not_testable(claim: str = "", why: str = "", *, profile: str, quote: str = "",

@@ -97,3 +97,11 @@ def test_labels_outside_the_vocabulary_are_refused():
         V.Verdict("inconclusive: supported")
     with pytest.raises(ValueError, match="direction"):
         V.directional(V.one_sample([1, 2, 3], "x"), 0, profile="full")
+
+
+def test_combine_states_each_note_once():
+    parts = [V.Verdict(V.NOT_RESOLVED, "a", note="fewer than 3 runs an arm", profile="medium"),
+             V.Verdict(V.NOT_RESOLVED, "b", note="fewer than 3 runs an arm", profile="medium"),
+             V.Verdict(V.NOT_RESOLVED, "c", note="other", profile="medium")]
+    v = V.combine(parts, "both", profile="medium", note="at T = 1 h")
+    assert v.note == "at T = 1 h; fewer than 3 runs an arm; other"
