@@ -46,6 +46,7 @@ from harness import versions  # noqa: E402
 from harness.records import write_json_atomic  # noqa: E402
 
 GOAL_RATIO = 3.0
+JOINT_STEPS_PER_EPISODE = 25  # joint env: random control steps (each from its own reset) per --episodes and round
 # the PyBullet calls the envs make every physics step or move, timed one by one in the breakdown
 TIMED_CALLS = {"stepSimulation": "physics (stepSimulation)", "getContactPoints": "contact queries",
                "getJointStates": "joint-state reads", "setJointMotorControlArray": "motor commands"}
@@ -176,7 +177,7 @@ def main(argv=None) -> dict:
         for name, env in envs.items():
             joint = name.startswith("joint")
             for scripted in ((False,) if joint else (False, True)):
-                m, s, e = _moves(env, 5 * args.episodes if joint else (2 if scripted else args.episodes), scripted)
+                m, s, e = _moves(env, JOINT_STEPS_PER_EPISODE * args.episodes if joint else (2 if scripted else args.episodes), scripted)
                 totals[name][0] += m
                 totals[name][1] += s
                 ends.setdefault(name, []).extend(e)
@@ -186,6 +187,7 @@ def main(argv=None) -> dict:
     out = {"machine": platform.platform(), "python": platform.python_version(), "host": versions.host(),
            "commit": versions.git_commit(), "date": time.strftime("%Y-%m-%d", time.gmtime()),
            "load_average": os.getloadavg()[0], "episodes": args.episodes,
+           "joint_steps": JOINT_STEPS_PER_EPISODE * args.episodes,
            "rounds": args.rounds, "rates": rates, "unit": {k: "control steps/s" if k.startswith("joint") else "moves/s"
                                                            for k in rates}}
     print(f"{'variant':36s} {'rate':>9s}  {'x reference':>11s}")
@@ -211,7 +213,7 @@ def main(argv=None) -> dict:
     out["breakdown"] = {}
     for name, (unit, n, scripted) in {"IK env, current, random moves": ("move", args.episodes, False),
                                       "IK env, current, scripted episodes": ("move", 2, True),
-                                      "joint env, current": ("control step", 5 * args.episodes, False)}.items():
+                                      "joint env, current": ("control step", JOINT_STEPS_PER_EPISODE * args.episodes, False)}.items():
         make = variants[name.split(",")[0] + ", current"]
         out["breakdown"][name] = b = breakdown(make, n, scripted)
         _print_breakdown(name, unit, b)

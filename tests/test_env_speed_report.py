@@ -14,7 +14,7 @@ def _record(same: float, goal_met: bool) -> dict:
     part = lambda physics, other: {env_speed.PHYSICS: physics, "other Python (observation)": other}  # noqa: E731
     return {
         "date": "2026-12-22", "commit": "abc", "host": {"cpu_model": "Test CPU", "cpu_mhz": 2000.0, "logical_cpus": 2},
-        "load_average": 0.1, "episodes": 4, "rounds": 1,
+        "load_average": 0.1, "episodes": 4, "joint_steps": 100, "rounds": 1,
         "rates": {"IK env, current": 10.0 * same, "IK env, reference": 10.0, "joint env, reference": 500.0,
                   "joint env, current": 550.0},
         "ratio": {"IK env, current": same, "IK env, reference": 1.0, "joint env, reference": 1.0, "joint env, current": 1.1},

@@ -118,7 +118,7 @@ def build(ctx: ReportContext) -> Artefact:
           f"{machine_name(rec) or 'an unrecorded machine'} (load average {rec.get('load_average', float('nan')):.2f} on "
           f"{(rec.get('host') or {}).get('logical_cpus', '?')} CPUs), {rec.get('rounds', '?')} alternating round(s) of the same "
           f"moves ({rec.get('episodes', '?')} random single moves and 2 scripted episodes a round in the IK env; "
-          f"{5 * rec.get('episodes', 0)} random control steps in the joint env). `make bench` measures it again on any machine.", "",
+          f"{rec.get('joint_steps', '?')} random control steps in the joint env). `make bench` measures it again on any machine.", "",
           "| variant | rate | × reference | moves end differ from the reference's by at most |", "|---|---|---|---|"]
     for k in _ordered(r, VARIANTS):
         v, d = r[k], ends.get(k)
