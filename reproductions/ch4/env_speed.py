@@ -129,24 +129,23 @@ def build(ctx: ReportContext) -> Artefact:
     md += ["", f"**Goal ≥ {goal['goal_ratio']:g}× the reference's moves per second: {'met' if goal.get('met') else 'not met'}** "
                f"(same physics {_fmt_ratio(same)}; `joint_speed` 2.0, different physics, "
                f"{_fmt_ratio(ratio.get('IK env, current, joint_speed 2.0', float('nan')))}).", ""]
-    rows = ["| step | time a step | " + " | ".join(["stepSimulation", "contact queries", "joint-state reads", "motor commands",
-                                                    "IK iterates (LM)", "other Python"]) + " | physics steps a step | "
-            "the same physics at best |", "|---" * 9 + "|"]
+    header = ["stepSimulation" if p == PHYSICS else p for p in PARTS] + ["other Python"]
+    rows = ["| step | time a step | " + " | ".join(header) + " | physics steps a step | the same physics at best |",
+            "|---" * (len(header) + 4) + "|"]
     bounds = {}
     for name, b in rec["breakdown"].items():
         total, parts = b["seconds_per_step"], b["parts_s"]
 
-        def share(prefix, parts=parts, total=total):
-            v = sum(s for p, s in parts.items() if p.startswith(prefix))
+        def share(v, total=total):
             return f"{100 * v / total:.0f} %" if v else "—"
+
+        cells = [share(parts.get(p, 0.0)) for p in PARTS] + [share(sum(v for p, v in parts.items() if p not in PARTS))]
 
         phases = b.get("physics_steps_per_step") or {}
         n = sum(phases.values())
         ph = (f"{n:.0f}: " + ", ".join(f"{k} {100 * v / n:.0f} %" for k, v in phases.items())) if n else "12 (one action)"
         bounds[name] = c = ceiling(parts, total)
-        rows.append(f"| {name} | {_ms(total)} | " + " | ".join(share(p) for p in ("physics", "contact", "joint-state", "motor",
-                                                                                  "IK iterates", "other")) +
-                    f" | {ph} | {_fmt_ratio(c) if c else '—'} |")
+        rows.append(f"| {name} | {_ms(total)} | " + " | ".join(cells) + f" | {ph} | {_fmt_ratio(c) if c else '—'} |")
     md += ["Where a step's time goes (the same moves again, every PyBullet call and IK iterate timed apart from the rates; "
            "\"the same physics at best\" is a step's time over its stepSimulation time, what an execution that cost "
            "nothing besides the physics would gain):", ""] + rows
@@ -159,7 +158,7 @@ def build(ctx: ReportContext) -> Artefact:
               f"({_fmt_ratio(ik_bound * same)} the reference's)" if ik_bound else "")
            + (f"; driving the arm along the IK iterates at `joint_speed` makes {100 * min(drive_share):.0f}-{100 * max(drive_share):.0f} % "
               "of a move's physics steps, settling and the gripper the rest" if drive_share else "")
-           + ". A ≥ 3× faster move therefore needs fewer physics steps, i.e. other physics: faster joints (`joint_speed`, up to "
+           + f". A ≥ {goal['goal_ratio']:g}× faster move therefore needs fewer physics steps, i.e. other physics: faster joints (`joint_speed`, up to "
            "Franka's 2.175 rad/s, an env option that no profile sets) or a longer time step. Those end moves elsewhere "
            "(the first table's last column), beyond the 1 mm / 1e-3 rad within which a faster execution was to match "
            "today's, so every profile runs the same physics as before."
