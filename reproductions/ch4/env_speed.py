@@ -164,8 +164,7 @@ def build(ctx: ReportContext) -> Artefact:
            "today's, so every profile runs the same physics as before."
            + (f" The joint env gained {_fmt_ratio(ratio['joint env, current'])}; its stepSimulation is "
               f"{100 / bounds[joint]:.0f} % of a control step, the rest the Python work around it." if joint else ""), ""]
-    files = _figure(ctx, rec)
-    md += [ctx.image(files[0], "Env speed")]
+    files = _figure(ctx, rec)  # the report shows it under the text
     ours = (f"IK env {_fmt_ratio(same)} (same physics; at best {_fmt_ratio(ik_bound) if ik_bound else '—'}), joint env "
             f"{_fmt_ratio(ratio.get('joint env, current', math.nan))}")
     verdict = f"goal ≥ {goal['goal_ratio']:g}×: {'met' if goal.get('met') else 'not met'} at the same physics ({_fmt_ratio(same)})"
