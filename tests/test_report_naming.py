@@ -30,3 +30,10 @@ def test_every_thesis_id_is_drawn_by_a_script_named_after_it(report):
             tokens = script.removesuffix(".py").split("_")
             pairs = {(tokens[i], tokens[i + 1]) for i in range(len(tokens) - 1)}
             assert kind in tokens and (chapter, number) in pairs, f"{fid} drawn by {script}"
+
+
+@pytest.mark.parametrize("report", REPORTS, ids=[f"{p.parent.parent.name}/{p.parent.name}" for p in REPORTS])
+def test_every_figure_is_shown_once(report):
+    shown = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report.read_text())
+    twice = sorted({f for f in shown if shown.count(f) > 1})
+    assert not twice, f"shown more than once: {twice}"
