@@ -315,8 +315,6 @@ def build_chapter_report(chapter: str, profile: str, results_root: Path) -> Path
             lines += [a.markdown.rstrip(), ""]
         for f in a.files:
             if Path(f).suffix == ".png":
-                if f"]({ctx.rel(Path(f))})" in (a.markdown or ""):
-                    continue  # the script's own text shows it already
                 lines += [ctx.image(Path(f), a.id), ""]
             elif Path(f).suffix in (".csv", ".md"):
                 lines += [f"Data: [{Path(f).name}]({ctx.rel(Path(f))})", ""]
