@@ -313,9 +313,12 @@ experiments:
       # CrossQ's critics 256 x 256 instead of the paper's 2048 x 2048, whose update costs about 60x SAC's
       # critic arithmetic (a 50k-step run would take most of a day on one core). Its batch
       # renormalisation stays in its 100k-step warm-up throughout these 50k steps.
+      # Every baseline the chapter names (issue 36): TD3, DDPG, PPO and TQC on their settings above (cited in
+      # each algorithm's source), learning starting at 5000 steps like the rest of this profile (PPO has no
+      # random start).
       quick:
         seeds: 3
-        algorithms: [cdsac, sac, crossq, dsact, sql]
+        algorithms: [cdsac, sac, td3, ddpg, ppo, tqc, crossq, dsact, sql]
         envs: [Hopper-v4, HalfCheetah-v4]
         total_timesteps: 50000
         eval_freq: 2500
@@ -331,6 +334,9 @@ experiments:
           crossq: {learning_starts: 5000, policy_kwargs: {net_arch: {pi: [256, 256], qf: [256, 256]}}}
           dsact: {learning_starts: 5000}
           sql: {learning_starts: 1000}
+          td3: {learning_starts: 5000}
+          ddpg: {learning_starts: 5000}
+          tqc: {learning_starts: 5000}
       # One claim decided on a 2-core machine (3.5.2: "although C-DSAC and SAC reach the same average
       # rollout in the Hopper-v4 environment, C-DSAC does so considerably faster"): C-DSAC and SAC on
       # Hopper-v4 with the thesis's 5 seeds and its hyperparameters (learning_starts 10000 as in full),
