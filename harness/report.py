@@ -70,6 +70,60 @@ class Artefact:
         return "; ".join(f"{v.claim}: {v.cell()}" for v in self.claims)
 
 
+COMPUTED_VERSIONS = ("numpy", "scipy", "torch", "matplotlib", "pybullet")
+
+
+def _fingerprint(key: str, profile: str, sources) -> str:
+    import hashlib
+    from importlib import metadata
+
+    h = hashlib.sha256(f"{key}\0{profile}".encode())
+    paths: set[Path] = set()
+    for src in sources:
+        p = Path(src.__file__) if hasattr(src, "__file__") else Path(src)
+        paths |= set(p.rglob("*.py")) if p.is_dir() else {p}
+    def name(q: Path) -> str:  # the same on every checkout
+        q = q.resolve()
+        return q.relative_to(REPO_ROOT).as_posix() if q.is_relative_to(REPO_ROOT) else q.name
+
+    for p in sorted(paths, key=name):
+        h.update(name(p).encode() + b"\0" + p.read_bytes())
+    for name in COMPUTED_VERSIONS:
+        with __import__("contextlib").suppress(metadata.PackageNotFoundError):
+            h.update(f"{name}=={metadata.version(name)}".encode())
+    return h.hexdigest()
+
+
+def computed_once(ctx: ReportContext, key: str, sources, build) -> list[Artefact]:
+    """Artefacts that no record lies behind (exact curves, renders, small fits computed while the report
+    is drawn), reused while their inputs are unchanged.
+
+    ``build()`` runs when ``figures/<key>.computed.json`` is missing, names other inputs or lists a file
+    that is gone, or ``AZIZ_RECOMPUTE=1``; otherwise the stored artefacts are returned as they were. The
+    fingerprint covers ``sources`` (modules, files or folders: their bytes), the profile and the
+    versions of :data:`COMPUTED_VERSIONS`, never the machine: another CPU's last-bit float differences
+    (libm's FMA paths, BLAS, the software rasteriser) would otherwise move a few pixels and printed
+    digits, and a redraw of unchanged code and records would not be byte-identical. These artefacts
+    carry no :class:`Verdict` claims (their ``verdict`` cell is text)."""
+    store = ctx.figures_dir / f"{key}.computed.json"
+    fp = _fingerprint(key, ctx.profile, sources)
+    if store.exists() and os.environ.get("AZIZ_RECOMPUTE") != "1":
+        try:
+            saved = json.loads(store.read_text())
+            arts = [Artefact(**{**a, "files": [ctx.out_dir / f for f in a["files"]]}) for a in saved["artefacts"]]
+            if saved.get("fingerprint") == fp and all(f.exists() for a in arts for f in a.files):
+                return arts
+        except (ValueError, TypeError, KeyError):
+            pass  # unreadable: computed again below
+    arts = build()
+    if any(a.claims for a in arts):
+        raise ValueError(f"computed_once({key!r}): artefacts with claims are drawn from records, not stored")
+    rows = [{**{k: getattr(a, k) for k in ("id", "title", "status", "thesis", "ours", "budget", "markdown", "verdict", "script")},
+             "files": [Path(f).resolve().relative_to(ctx.out_dir.resolve()).as_posix() for f in a.files]} for a in arts]
+    write_bytes_atomic(store, (json.dumps({"fingerprint": fp, "artefacts": rows}, indent=1, ensure_ascii=False) + "\n").encode())
+    return arts
+
+
 def drawn_by(module, built: Artefact | list[Artefact]) -> list[Artefact]:
     """The artefacts a script's ``build`` returned, each naming that script (the id table's column)
     unless it names another already."""
@@ -257,7 +311,8 @@ def _claim_rows(chapter: str, profile: str, artefacts: list[Artefact]) -> list[d
     for a in artefacts:
         for v in a.claims:
             rows.append({"chapter": chapter, "profile": profile, "id": a.id, "section": f"{a.id}: {a.title}",
-                         "claim": v.claim, "quote": v.quote, "label": v.label, "cell": v.cell()})
+                         "claim": v.claim, "quote": v.quote, "label": v.label, "cell": v.cell(),
+                         "caveat": v.caveat})
     return rows
 
 
@@ -370,7 +425,8 @@ def write_claims_page(results_root: Path) -> Path:
                 cells.append("—")
                 continue
             link = f"{p}/{chapter}/REPORT.md#{_anchor(row['section'])}"
-            cells.append(f"[{row['cell']}]({link})")
+            caveat = f" *Caveat:* {row['caveat']}" if row.get("caveat") else ""
+            cells.append(f"[{row['cell']}]({link}){caveat}")
         rows.append([chapter, art_id, claim, quote or "(not a sentence of the thesis: see the report)"] + cells)
     lines += [md_table(["chapter", "id", "claim", "the thesis says"] + [f"verdict: {p}" for p in present], rows), ""]
     path = results_root / "CLAIMS.md"

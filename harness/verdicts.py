@@ -17,29 +17,57 @@ Every label but the last carries "at this budget" when the profile is not ``full
 prints n per arm, the effect and its interval (:meth:`Verdict.cell`).
 
 The interval. Runs of two arms that share seeds are paired (the effect is the mean of the per-seed
-differences); otherwise the arms are resampled apart (the effect is the difference of the means).
-Either way the interval is a percentile bootstrap over runs, :data:`BOOT_REPS` resamples from a
-fixed random state (:data:`RANDOM_STATE`), as rliable does, so that a redraw gives the same interval.
-Why a bootstrap and not an exact sign-flip test: the reduced profiles have 3-6 runs an arm, and an
-exact two-sided sign-flip test cannot reach 5 % below 6 pairs (its smallest p is 2 / 2^n), so it
-would call every reduced-budget claim "not resolved" whatever the effect. The price is that a
-bootstrap interval from few runs is too narrow: with n = 3 pairs it excludes 0 whenever the three
-differences share a sign, which two equally good arms do with probability 1/4 (1/16 at n = 5).
-That is why n is printed in every cell and why a reduced budget's verdicts say "at this budget".
+differences, its interval Student-t with n − 1 degrees of freedom); otherwise the arms are taken
+apart (the effect is the difference of the means, its interval Welch's, which does not assume equal
+variances); one arm against a fixed value (a share against 0.5, a correlation against 0) is the
+Student-t interval of its runs' mean (:func:`t_interval`, :func:`welch_interval`, ``scipy.stats``).
+A size ("about twice") gets Fieller's interval of the ratio of the means (:func:`ratio_interval`).
+
+Why Student-t and not the percentile bootstrap used before: with 3-6 runs an arm a bootstrap over
+runs is far too narrow (it never widens for the few runs it resamples). Simulated through
+:func:`difference` and :func:`directional` (paired normal runs, no effect, 3000 cases each), the
+bootstrap called a non-effect "supported" in 13.9 % of cases at n = 3, 8.7 % at n = 5 and 5.0 % at
+n = 10, against the 2.5 % a one-sided 95 % statement promises. Measured the same way for these
+intervals (4000 cases per cell; ``tests/test_verdicts.py`` repeats it in every ``make test``), the
+rate of "supported" in the claimed direction (and of "contradicted", the other) under no effect:
+
+============  =====================================  =====================================
+runs           paired (n = 3 / 4 / 5 / 6 / 10)        unpaired, Welch (same n)
+============  =====================================  =====================================
+normal         2.6 / 2.5 / 2.5 / 2.8 / 2.1 %          1.6 / 1.6 / 2.2 / 2.4 / 2.6 %
+log-normal     1.3 / 1.2 / 1.4 / 1.6 / 1.1 %          0.8 / 0.7 / 1.1 / 1.3 / 1.6 %
+Pareto (2.5)   1.2 / 0.9 / 1.1 / 1.1 / 1.4 %          1.3 / 1.1 / 0.9 / 1.2 / 1.2 %
+============  =====================================  =====================================
+
+(Monte-Carlo error about ±0.25 points.) Two arms drawn from one skewed, heavy-tailed distribution
+differ symmetrically, and the t interval is conservative for heavy tails. The price: an effect must be
+larger to be found: a per-run difference of 3 standard deviations of the runs is found in about 90 % of
+cases at n = 5, 1.5 standard deviations in 44 %. One arm against a fixed value is the exception: a
+strongly skewed per-run quantity (log-normal, no effect) gives the t interval's wrong-side rate of
+16-22 % at these n; the one-arm claims here are shares, correlations and accuracy differences
+bounded on both sides, and their verdicts say n.
+
+Identical runs (no spread) give no interval, whatever their mean: a verdict on them is "not resolved"
+(the cell says "identical runs"). A claim that something is never reached ("neither variant solves
+the task") is "not testable at this budget" unless some run of an arm of the same figure, or of a
+positive control, reaches it (:func:`unreached`, :func:`never_reached`): otherwise the budget cannot
+tell "does not reach" from "does not reach yet".
 
 A claim over runs paired by seed, the effect the mean difference of a per-run measure::
 
     effect = difference({0: 812.0, 1: 790.5, 2: 845.1}, {0: 701.3, 1: 760.0, 2: 699.8}, "speed C-DSAC − SAC")
     verdict = directional(effect, +1, "C-DSAC learns faster than SAC", profile="medium")
-    verdict.cell()  # 'supported at this budget (speed C-DSAC − SAC +95.50, 95 % CI [...] (n = 3/3 paired))'
+    verdict.cell()  # 'not resolved at this budget (speed C-DSAC − SAC +95.50, 95 % CI [...] (n = 3/3 paired))'
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 
 import numpy as np
+from scipy import stats
 
 SUPPORTED = "supported"
 PARTLY = "partly supported"
@@ -51,8 +79,6 @@ LABELS = (SUPPORTED, PARTLY, CONTRADICTED, MIXED, NOT_RESOLVED, NOT_TESTABLE)
 
 MIN_RUNS = 3
 CONFIDENCE = 0.95
-BOOT_REPS = 10_000
-RANDOM_STATE = 0
 
 
 @dataclass(frozen=True)
@@ -68,12 +94,13 @@ class Effect:
     n_b: int | None = None  # None: one arm (a per-run value against a fixed reference)
     paired: bool = False
     digits: int = 2
+    no_interval: str = ""  # why there is no interval (too few runs, identical runs); "" when there is one
 
     def text(self) -> str:
         d = self.digits
         n = f"n = {self.n_a}" if self.n_b is None else f"n = {self.n_a}/{self.n_b}{' paired' if self.paired else ''}"
         if not np.isfinite(self.low):
-            return f"{self.name} {self.estimate:+.{d}f} ({n}, too few runs for an interval)"
+            return f"{self.name} {self.estimate:+.{d}f} ({n}, {self.no_interval or TOO_FEW})"
         return f"{self.name} {self.estimate:+.{d}f}, 95 % CI [{self.low:+.{d}f}, {self.high:+.{d}f}] ({n})"
 
     @property
@@ -92,6 +119,7 @@ class Verdict:
     profile: str = "full"
     quote: str = ""  # the thesis's words, with their line
     parts: tuple[Verdict, ...] = field(default=(), repr=False)
+    caveat: str = ""  # what limits the verdict beyond its numbers (another reading, another data size): CLAIMS.md prints it
 
     def __post_init__(self) -> None:
         if self.label not in LABELS:
@@ -122,7 +150,7 @@ class Verdict:
         """A bullet of a report section: the claim, the label in bold, the evidence."""
         ev = self.evidence
         head = f"{self.claim}: " if self.claim else ""
-        return f"{head}**{self.shown_label}**" + (f" ({ev})" if ev else "")
+        return f"{head}**{self.shown_label}**" + (f" ({ev})" if ev else "") + (f". *Caveat:* {self.caveat}" if self.caveat else "")
 
     def __str__(self) -> str:
         return self.line()
@@ -130,59 +158,89 @@ class Verdict:
 
 # ---------------------------------------------------------------------------------- intervals
 
-
-def _percentiles(samples: np.ndarray) -> tuple[float, float]:
-    tail = (1 - CONFIDENCE) / 2
-    low, high = np.quantile(samples, [tail, 1 - tail])
-    return float(low), float(high)
+ZERO_SPREAD = "identical runs: no spread, so no interval"
+TOO_FEW = "too few runs for an interval"
 
 
-def bootstrap_mean(values: Sequence[float], reps: int = BOOT_REPS, random_state: int = RANDOM_STATE,
-                   statistic: Callable[[np.ndarray], np.ndarray] | None = None) -> tuple[float, float]:
-    """95 % percentile interval of the mean of ``values`` (runs resampled with replacement)."""
+@lru_cache(maxsize=256)
+def _t_quantile(df: float) -> float:
+    return float(stats.t.ppf(1 - (1 - CONFIDENCE) / 2, df))
+
+
+def _no_interval(*arms: np.ndarray) -> str:
+    """Why ``arms`` give no interval ("" when they do): fewer than 2 runs in an arm, or no spread."""
+    if any(a.size < 2 for a in arms):
+        return TOO_FEW
+    if all(not np.ptp(a) > 1e-9 * max(1.0, float(np.max(np.abs(a)))) for a in arms):  # float noise is no spread
+        return ZERO_SPREAD
+    return ""
+
+
+def t_interval(values: Sequence[float]) -> tuple[float, float]:
+    """95 % Student-t interval of the mean of ``values`` (n − 1 degrees of freedom); NaN for fewer
+    than 2 runs or runs without spread (identical values are no evidence of how far the mean could be)."""
     v = np.asarray(values, float)
-    if v.size < 2:
+    if _no_interval(v):
         return float("nan"), float("nan")
-    rng = np.random.default_rng(random_state)
-    resampled = v[rng.integers(0, v.size, size=(reps, v.size))]
-    return _percentiles(resampled.mean(axis=1) if statistic is None else statistic(resampled))
+    half = _t_quantile(v.size - 1) * float(v.std(ddof=1)) / np.sqrt(v.size)
+    return float(v.mean() - half), float(v.mean() + half)
 
 
-def bootstrap_difference(a: Sequence[float], b: Sequence[float], reps: int = BOOT_REPS,
-                         random_state: int = RANDOM_STATE) -> tuple[float, float]:
-    """95 % percentile interval of mean(a) − mean(b), each arm resampled apart (unpaired runs)."""
+def welch_interval(a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
+    """95 % Welch interval of mean(a) − mean(b) (unpaired arms, variances not assumed equal; the
+    Welch–Satterthwaite degrees of freedom); NaN when an arm has fewer than 2 runs or neither has spread."""
     va, vb = np.asarray(a, float), np.asarray(b, float)
-    if va.size < 2 or vb.size < 2:
+    if _no_interval(va, vb):
         return float("nan"), float("nan")
-    rng = np.random.default_rng(random_state)
-    da = va[rng.integers(0, va.size, size=(reps, va.size))].mean(axis=1)
-    db = vb[rng.integers(0, vb.size, size=(reps, vb.size))].mean(axis=1)
-    return _percentiles(da - db)
+    sa, sb = va.var(ddof=1) / va.size, vb.var(ddof=1) / vb.size
+    df = (sa + sb) ** 2 / ((sa ** 2 / (va.size - 1) if sa else 0.0) + (sb ** 2 / (vb.size - 1) if sb else 0.0))
+    half = _t_quantile(float(df)) * float(np.sqrt(sa + sb))
+    d = float(va.mean() - vb.mean())
+    return d - half, d + half
 
 
-def bootstrap_ratio(a: Sequence[float], b: Sequence[float], paired: bool, reps: int = BOOT_REPS,
-                    random_state: int = RANDOM_STATE) -> tuple[float, float]:
-    """95 % percentile interval of mean(a) / mean(b) (a size claim such as "about twice")."""
+def ratio_interval(a: Sequence[float], b: Sequence[float], paired: bool) -> tuple[float, float]:
+    """95 % Fieller interval of mean(a) / mean(b) (a size claim such as "about twice").
+
+    The set of ratios r for which mean(a) − r·mean(b) is inside its Student-t interval (paired: the
+    per-run a − r·b, n − 1 degrees of freedom; unpaired: Welch's). Unbounded (NaN) when mean(b) is not
+    itself clear of 0 at this level, or the runs give no interval."""
     va, vb = np.asarray(a, float), np.asarray(b, float)
-    if va.size < 2 or vb.size < 2:
+    if _no_interval(va, vb) or (paired and va.size != vb.size):
         return float("nan"), float("nan")
-    rng = np.random.default_rng(random_state)
-    ia = rng.integers(0, va.size, size=(reps, va.size))
-    ib = ia if paired else rng.integers(0, vb.size, size=(reps, vb.size))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return _percentiles(va[ia].mean(axis=1) / vb[ib].mean(axis=1))
+    ma, mb = float(va.mean()), float(vb.mean())
+    if paired:
+        cov = np.cov(va, vb, ddof=1) / va.size
+        saa, sbb, sab = float(cov[0, 0]), float(cov[1, 1]), float(cov[0, 1])
+        t = _t_quantile(va.size - 1)
+    else:
+        saa, sbb, sab = float(va.var(ddof=1) / va.size), float(vb.var(ddof=1) / vb.size), 0.0
+        df = (saa + sbb) ** 2 / ((saa ** 2 / (va.size - 1) if saa else 0.0) + (sbb ** 2 / (vb.size - 1) if sbb else 0.0))
+        t = _t_quantile(float(df))
+    # (ma − r mb)² ≤ t² (saa − 2 r sab + r² sbb): a quadratic A r² + B r + C ≤ 0
+    A, B, C = mb ** 2 - t ** 2 * sbb, -2 * (ma * mb - t ** 2 * sab), ma ** 2 - t ** 2 * saa
+    disc = B ** 2 - 4 * A * C
+    if A <= 0 or disc < 0:
+        return float("nan"), float("nan")
+    root = np.sqrt(disc)
+    return float((-B - root) / (2 * A)), float((-B + root) / (2 * A))
 
 
 # ---------------------------------------------------------------------------------- effects
 
 
+def _values(x: Mapping[int, float] | Sequence[float]) -> np.ndarray:
+    return np.array(list(x.values()) if isinstance(x, Mapping) else list(x), float)
+
+
 def difference(a: Mapping[int, float] | Sequence[float], b: Mapping[int, float] | Sequence[float], name: str,
                paired: bool | None = None, digits: int = 2) -> Effect:
-    """The effect mean(a) − mean(b) with its interval.
+    """The effect mean(a) − mean(b) with its 95 % interval.
 
     ``a`` and ``b`` are per-run values, as ``{seed: value}`` or plain sequences. ``paired=None``
     pairs by seed when both are mappings with the same seeds; ``True`` insists (only the common seeds
-    are used), ``False`` resamples the arms apart.
+    are used), ``False`` takes the arms apart. Paired: the Student-t interval of the mean per-seed
+    difference; unpaired: Welch's interval.
     """
     if paired is None:
         paired = isinstance(a, Mapping) and isinstance(b, Mapping) and set(a) == set(b)
@@ -191,22 +249,22 @@ def difference(a: Mapping[int, float] | Sequence[float], b: Mapping[int, float] 
             raise ValueError("paired runs need {seed: value} mappings on both sides")
         seeds = sorted(set(a) & set(b))
         d = np.array([a[s] - b[s] for s in seeds], float)
-        low, high = bootstrap_mean(d)
+        low, high = t_interval(d)
         est = float(d.mean()) if d.size else float("nan")
-        return Effect(name, est, low, high, len(seeds), len(seeds), True, digits)
-    va = np.array(list(a.values()) if isinstance(a, Mapping) else list(a), float)
-    vb = np.array(list(b.values()) if isinstance(b, Mapping) else list(b), float)
-    low, high = bootstrap_difference(va, vb)
+        return Effect(name, est, low, high, len(seeds), len(seeds), True, digits, _no_interval(d))
+    va, vb = _values(a), _values(b)
+    low, high = welch_interval(va, vb)
     est = float(va.mean() - vb.mean()) if va.size and vb.size else float("nan")
-    return Effect(name, est, low, high, int(va.size), int(vb.size), False, digits)
+    return Effect(name, est, low, high, int(va.size), int(vb.size), False, digits, _no_interval(va, vb))
 
 
 def one_sample(values: Mapping[int, float] | Sequence[float], name: str, reference: float = 0.0,
                digits: int = 2) -> Effect:
-    """The effect mean(values) − ``reference`` with its interval (one arm against a fixed value)."""
-    v = np.array(list(values.values()) if isinstance(values, Mapping) else list(values), float) - reference
-    low, high = bootstrap_mean(v)
-    return Effect(name, float(v.mean()) if v.size else float("nan"), low, high, int(v.size), None, False, digits)
+    """The effect mean(values) − ``reference`` with its Student-t interval (one arm against a fixed value)."""
+    v = _values(values) - reference
+    low, high = t_interval(v)
+    return Effect(name, float(v.mean()) if v.size else float("nan"), low, high, int(v.size), None, False, digits,
+                  _no_interval(v))
 
 
 # ---------------------------------------------------------------------------------- rules
@@ -287,12 +345,44 @@ def combine(parts: Iterable[Verdict], claim: str = "", *, profile: str, note: st
         label = NOT_RESOLVED
     effects = tuple(e for p in parts for e in p.effects)
     notes = list(dict.fromkeys(n for n in [note, *(p.note for p in parts)] if n))  # each note once, in order
-    return Verdict(label, claim, effects, "; ".join(notes), profile, quote, parts)
+    caveats = list(dict.fromkeys(p.caveat for p in parts if p.caveat))
+    return Verdict(label, claim, effects, "; ".join(notes), profile, quote, parts, "; ".join(caveats))
 
 
 def not_testable(claim: str = "", why: str = "", *, profile: str, quote: str = "",
                  effects: tuple[Effect, ...] = ()) -> Verdict:
     return Verdict(NOT_TESTABLE, claim, effects, why, profile, quote)
+
+
+def unreached(arms: Mapping[str, Mapping[int, float] | Sequence[float]], threshold: float, what: str) -> str:
+    """The reach rule's test: "" when some run of some arm reaches ``threshold``, else the note that
+    makes a claim about reaching it not testable.
+
+    A claim that something is (or is not, or sooner) reached says nothing at a budget where no run
+    reaches it: "does not reach" cannot be told from "does not reach yet". ``arms`` are every arm of
+    the figure and any positive control (an arm the thesis says does reach it at this budget)."""
+    if any(np.nanmax(_values(v)) >= threshold for v in arms.values() if len(v)):
+        return ""
+    return (f"no run of {', '.join(arms)} reaches a {what} of {threshold:g}: at this budget \"does not reach\" "
+            f"cannot be told from \"does not reach yet\"")
+
+
+def never_reached(arms: Mapping[str, Mapping[int, float] | Sequence[float]], threshold: float, what: str,
+                  claim: str = "", *, controls: Mapping[str, Mapping[int, float] | Sequence[float]] | None = None,
+                  profile: str, note: str = "", quote: str = "") -> Verdict:
+    """A claim that no arm of ``arms`` reaches ``threshold`` of ``what`` (one rule for every chapter).
+
+    Not testable unless some run of ``arms`` or of ``controls`` reaches it (:func:`unreached`);
+    otherwise each arm's mean shortfall below ``threshold`` must be clear of 0 (:func:`directional`
+    on :func:`one_sample`), every arm (:func:`combine`). Runs that all score the same give no interval,
+    so identical runs are never evidence on their own."""
+    why = unreached({**arms, **(controls or {})}, threshold, what)
+    effects = tuple(one_sample(v, f"{what} {k} − {threshold:g}", reference=threshold) for k, v in arms.items())
+    if why:
+        return not_testable(claim, "; ".join(x for x in (note, why) if x), profile=profile, quote=quote,
+                            effects=effects)
+    parts = [directional(e, -1, k, profile=profile) for k, e in zip(arms, effects, strict=True)]
+    return combine(parts, claim, profile=profile, note=note, quote=quote)
 
 
 def counts(verdicts: Iterable[Verdict]) -> str:

@@ -59,7 +59,8 @@ def test_bad_curves_are_rejected(steps, returns, word):
 
 def _ctx_with_curves(monkeypatch, rise_cdsac: float, rise_sac: float, seeds=range(5)):
     """A medium-profile report context whose Hopper curves step from 500 to 3000 at the given steps
-    (plus a seed-dependent wobble, so that the paired differences are not all equal)."""
+    (plus a seed-dependent wobble, and C-DSAC's step 5000 later on odd seeds, so that the paired
+    differences are not all equal)."""
     import pandas as pd
 
     from harness.report import ReportContext
@@ -69,7 +70,8 @@ def _ctx_with_curves(monkeypatch, rise_cdsac: float, rise_sac: float, seeds=rang
     for algo, rise in (("cdsac", rise_cdsac), ("sac", rise_sac)):
         for seed in seeds:
             for step in STEPS:
-                ret = (3000.0 if step >= rise + 5000 * seed else 500.0) + 10 * seed
+                late = 5000 * (seed % 2) if algo == "cdsac" else 0
+                ret = (3000.0 if step >= rise + 5000 * seed + late else 500.0) + 10 * seed
                 rows.append({"algorithm": algo, "env": "Hopper-v4", "seed": seed, "step": step, "eval_return_mean": ret})
     monkeypatch.setattr(common, "curves", lambda ctx, experiment="matrix": pd.DataFrame(rows))
     return claims, ReportContext("ch3", "medium", None, {}, {}, None)
@@ -80,8 +82,8 @@ def test_hopper_claim_supported_when_cdsac_rises_earlier_on_every_seed(monkeypat
     v = claims.hopper_speed(ctx, "quote")
     assert v.label == "supported", v.line()
     effects, notes = claims.hopper_measures(ctx)
-    # SAC's level: 0.8 x 3000 + wobble; C-DSAC reaches it 100k steps earlier on every seed
-    assert effects["to_sac_level"].estimate == pytest.approx(100_000)
+    # SAC's level: 0.8 x 3000 + wobble; C-DSAC reaches it 100k steps earlier (95k on odd seeds)
+    assert effects["to_sac_level"].estimate == pytest.approx(98_000)
     assert effects["auc"].estimate > 0 and "at this budget" in v.line()
 
 

@@ -27,12 +27,14 @@ def _curves(rows):
 
 
 def _wallclock_case(ik_success, joint_success, joint_late_success=None, seeds=(0, 1, 2)):
-    """RL-IK runs last 1 h, joint runs 2 h; joint_late_success is the joint success after 1 h."""
+    """RL-IK runs last 1 h, joint runs 2 h; joint_late_success is the joint success after 1 h. A nonzero
+    success rate falls by 0.05 a seed (identical runs would give no interval)."""
     rows = []
     for s in seeds:
-        rows += _run("ppo_ik", s, [(k * 100, k * 0.1, {"eval_is_success": ik_success, "eval_return_mean": 5.0 + s * 0.1})
+        ik, joint = (x - 0.05 * s if x else 0.0 for x in (ik_success, joint_success))
+        rows += _run("ppo_ik", s, [(k * 100, k * 0.1, {"eval_is_success": ik, "eval_return_mean": 5.0 + s * 0.1})
                                    for k in range(1, 11)])
-        pts = [(k * 10_000, k * 0.1, {"eval_is_success": joint_success, "eval_return_mean": 1.0 + s * 0.1}) for k in range(1, 11)]
+        pts = [(k * 10_000, k * 0.1, {"eval_is_success": joint, "eval_return_mean": 1.0 + s * 0.1}) for k in range(1, 11)]
         pts += [(k * 10_000, k * 0.1, {"eval_is_success": joint_late_success if joint_late_success is not None else joint_success,
                                        "eval_return_mean": 9.0}) for k in range(11, 21)]
         rows += _run("ppo_joint", s, pts)
@@ -50,17 +52,25 @@ def test_wallclock_verdicts_read_the_common_horizon():
     assert cmp["eval_return_mean"]["joint"][0] == pytest.approx(1.0)  # the late 9.0 is past T
     solves, higher = C.verdict_faster(cmp, **Q)
     assert solves.label == "supported" and higher.label == "supported"
-    assert solves.effects[0].estimate == pytest.approx(0.8) and "at this budget" in solves.cell()
+    assert solves.effects[0].estimate == pytest.approx(0.75) and "at this budget" in solves.cell()
     # the reverse: joint control solves the task by T, RL-IK does not
     cur = _wallclock_case(ik_success=0.0, joint_success=0.9)
     solves, _ = C.verdict_faster(C.compare_wallclock(cur, "ppo_joint", "ppo_ik", ("PPO", "PPO-IK")), **Q)
     assert solves.label == "contradicted"
-    # nobody solves anything: the task-solving claim cannot be judged; TD3's "neither solves" holds
+    # nobody solves anything: the task-solving claims cannot be judged, "sooner" nor "neither solves" (the
+    # reach rule), unless a positive control (Fig 4.3's PPO-IK) reaches it
     cur = _wallclock_case(ik_success=0.0, joint_success=0.0)
     cmp = C.compare_wallclock(cur, "ppo_joint", "ppo_ik", ("TD3", "TD3-IK"))
     assert C.verdict_faster(cmp, **Q)[0].label == "not testable at this budget"
     neither, higher = C.verdict_td3(cmp, **Q)
-    assert neither.label == "supported" and higher.label == "supported"
+    assert neither.label == "not testable at this budget" and higher.label == "supported"
+    assert "does not reach yet" in neither.note
+    neither, _ = C.verdict_td3(cmp, controls={"PPO-IK": {0: 0.9, 1: 0.6, 2: 0.7}}, **Q)
+    assert neither.label == "not resolved" and "identical runs" in neither.cell()  # zeros give no interval
+    low = _wallclock_case(ik_success=0.2, joint_success=0.1)
+    neither, _ = C.verdict_td3(C.compare_wallclock(low, "ppo_joint", "ppo_ik", ("TD3", "TD3-IK")),
+                               controls={"PPO-IK": {0: 0.9, 1: 0.6, 2: 0.7}}, **Q)
+    assert neither.label == "supported"
     # one seed each: nothing is decided
     cur = _wallclock_case(ik_success=0.8, joint_success=0.0, seeds=(0,))
     cmp = C.compare_wallclock(cur, "ppo_joint", "ppo_ik", ("PPO", "PPO-IK"))

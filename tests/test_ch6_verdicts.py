@@ -29,8 +29,8 @@ def test_lower_by_factor_separates_direction_from_size():
 
 def test_nl_beats_ll_needs_every_problem():
     runs = pd.concat([
-        _runs([90, 95, 99], env="A", variant="NL"), _runs([100, 100, 100], env="A", variant="LL"),
-        _runs([300, 310, 305], env="B", variant="NL"), _runs([290, 300, 295], env="B", variant="LL")])
+        _runs([90, 93, 95], env="A", variant="NL"), _runs([100, 101, 100], env="A", variant="LL"),
+        _runs([300, 310, 305], env="B", variant="NL"), _runs([290, 301, 294], env="B", variant="LL")])
     assert verdicts.nl_beats_ll(runs, **Q).label == "mixed"
     assert verdicts.nl_beats_ll(runs[runs["env"] == "A"], **Q).label == "supported"
     assert verdicts.nl_beats_ll(runs[runs["env"] == "B"], **Q).label == "contradicted"
@@ -41,8 +41,8 @@ def test_nl_beats_ll_needs_every_problem():
 
 
 def test_generation_phase_time_ratio():
-    with_gen = _runs([90, 95, 99], dda_time_s=[40.0, 40, 40])
-    without = _runs([100, 100, 100], dda_time_s=[20.0, 20, 20])
+    with_gen = _runs([90, 93, 95], dda_time_s=[40.0, 42, 38])
+    without = _runs([100, 101, 100], dda_time_s=[20.0, 21, 19])
     assert verdicts.generation_phase_helps(with_gen, without, **Q).label == "supported"
     slow = with_gen.assign(dda_time_s=100.0)
     assert verdicts.generation_phase_helps(slow, without, **Q).label == "partly supported"
@@ -57,7 +57,7 @@ def test_nu_band_best_compares_the_best_inside_with_the_best_outside():
 
 
 def test_ensemble_beats_best_learner_per_run():
-    df = pd.DataFrame({"seed": [0, 1, 2], "val_accuracy": [78.0, 77.0, 79.0],
+    df = pd.DataFrame({"seed": [0, 1, 2], "val_accuracy": [78.0, 77.8, 79.0],
                        "best_learner_val_accuracy": [76.0, 76.5, 77.0]})
     assert verdicts.ensemble_beats_best_learner({"strong": df}, **Q).label == "supported"
     worse = df.assign(val_accuracy=[0.0, 77.5, 70.0])
@@ -78,8 +78,8 @@ def _curves(errors_by_run, variant="NL", n_gen=2):
 
 
 def test_improvement_after_iteration_six_and_its_opposite():
-    falling = _curves([[300, 280, 260] + [250 - 5 * i for i in range(10)]] * 3)
-    flat = _curves([[300, 280, 260] + [250] * 6 + [260] * 4] * 3, variant="LL")
+    falling = _curves([[300, 280, 260] + [250 - (5 + r) * i for i in range(10)] for r in range(3)])
+    flat = _curves([[300, 280, 260] + [250] * 6 + [260 + 2 * r] * 4 for r in range(3)], variant="LL")
     comps = verdicts.improves_after(pd.concat([falling, flat]).query("phase == 'refinement'"), 6)
     assert verdicts.keeps_improving(comps["NL"], 6, True, "NL", 5.0, **Q).label == "supported"
     assert verdicts.keeps_improving(comps["LL"], 6, False, "LL", 5.0, **Q).label == "supported"

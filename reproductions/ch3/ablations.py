@@ -52,7 +52,7 @@ def build(ctx: ReportContext) -> Artefact:
 def _differences(ctx: ReportContext, cur: pd.DataFrame, envs: list[str]) -> str:
     """Each ablation against C-DSAC (closed loss, fixed α) by the two numbers of the claims section."""
     runs = claims.per_run(cur)
-    rows = ["| env | variant | metric | variant value | C-DSAC value | difference, 95 % bootstrap CI | reading |",
+    rows = ["| env | variant | metric | variant value | C-DSAC value | difference, 95 % Student-t CI | reading |",
             "|---|---|---|---|---|---|---|"]
     for env in envs:
         for a in ALGOS[1:]:
@@ -65,7 +65,7 @@ def _differences(ctx: ReportContext, cur: pd.DataFrame, envs: list[str]) -> str:
                 vb = claims.per_seed(runs, "cdsac", env, metric)
                 if e.n_min < V.MIN_RUNS:
                     reading = f"no ordering (fewer than {V.MIN_RUNS} seeds a side)"
-                elif e.low <= 0 <= e.high:
+                elif not (e.low > 0 or e.high < 0):  # contains 0, or no interval (identical runs)
                     reading = "no difference resolved"
                 else:
                     reading = f"{common.label(ctx, a if e.low > 0 else 'cdsac')} ahead"

@@ -1,4 +1,4 @@
-"""The chapter's stated results (thesis 3.5.3), each put to a test that can fail, with a verdict.
+"""The chapter's stated results (thesis 3.5.2, and 3.5.3 for Figure 3.5), each put to a test that can fail, with a verdict.
 
 Per run two numbers are read from its evaluation curve (deterministic policy, separately seeded env):
 
@@ -13,9 +13,9 @@ existed: the area under the curve (the learning speed above) and the steps to SA
 resolve in C-DSAC's favour, and their disagreement is "mixed". Its secondary measures are tabled.
 
 Two algorithms are compared through :mod:`harness.verdicts`: the effect is the mean over seeds of
-the per-seed difference (runs paired by seed; both algorithms share the seeds), with a 95 %
-bootstrap interval from a fixed random state; an ordering counts only when the interval excludes 0
-and each side has at least 3 seeds, otherwise the verdict is "not resolved".
+the per-seed difference (runs paired by seed; both algorithms share the seeds), with its 95 %
+Student-t interval; an ordering counts only when the interval excludes 0 and each side has at least
+3 seeds, otherwise the verdict is "not resolved".
 
 What a budget can test: claims about the end of training (values after 1M steps, "outperforms")
 are tested only by runs of the thesis's length; under a reduced budget they are "not testable at
@@ -36,6 +36,9 @@ from reproductions.ch3 import learning_speed as ls
 
 LAST_EVALS = 3
 THESIS_STEPS = 1_000_000
+HUMANOID_LEVEL = 5730  # "reaches an average reward of about 5730" (line 2194), C-DSAC after 1M steps
+HUMANOID_CLAIM = (f"Humanoid: C-DSAC ahead of SAC after 1M steps, near {HUMANOID_LEVEL} (at a reduced budget: the lead "
+                  "by area under the curve and best-model return)")
 ID = "Claims"
 
 
@@ -157,12 +160,47 @@ def hopper_table(ctx: ReportContext) -> str:
     rows = [f"| {'primary' if k in ('auc', 'to_sac_level') else 'secondary'} | {e.text()} | {notes.get(k, '')} |"
             for k, e in effects.items()]
     return ("\n\n**Hopper learning speed, every measure** (defined in `reproductions/ch3/learning_speed.py` before the "
-            "medium runs existed; positive = C-DSAC faster or higher; paired by seed, 95 % bootstrap interval):\n\n"
+            "medium runs existed; positive = C-DSAC faster or higher; paired by seed, 95 % Student-t interval):\n\n"
             "| measure | effect | note |\n|---|---|---|\n" + "\n".join(rows))
 
 
+def best_model_per_seed(ctx: ReportContext, algorithm: str, env: str) -> dict[int, float]:
+    """{seed: the best model's re-evaluated mean return} of the complete matrix records (Table 3.3's values)."""
+    recs = common.records(ctx)
+    if recs.empty or "best_model_eval_mean" not in recs:
+        return {}
+    x = recs[(recs["state"] == "complete") & (recs["algorithm"] == algorithm) & (recs["env"] == env)]
+    x = x.dropna(subset=["best_model_eval_mean"])
+    return {int(seed): float(v) for seed, v in zip(x["seed"], x["best_model_eval_mean"])}
+
+
+def humanoid_lead(ctx: ReportContext, runs: pd.DataFrame, quote: str) -> Verdict:
+    """Humanoid at a reduced budget: "C-DSAC clearly outperforms SAC" read as a lead that must already
+    show over the steps run (C-DSAC at 1M steps about where SAC is after about 4M, line 2194). Two
+    measures, both C-DSAC − SAC paired by seed, both must resolve in C-DSAC's favour: the area under
+    the curve to the budget (the mean over all evaluations) and the best model's re-evaluated return
+    (Table 3.3's value). Where each arm's best model stands against the thesis's 5730 (C-DSAC after
+    1M steps) is stated beside it, at this budget, not judged."""
+    env = "Humanoid-v4"
+    claim = HUMANOID_CLAIM
+    steps = steps_label(steps_of(runs, ("cdsac", "sac"), env))
+    auc = V.difference(per_seed(runs, "cdsac", env, "speed"), per_seed(runs, "sac", env, "speed"),
+                       f"area under the curve to {steps} steps C-DSAC − SAC", digits=0)
+    parts = [V.directional(auc, +1, "area under the curve", profile=ctx.profile)]
+    best = {a: best_model_per_seed(ctx, a, env) for a in ("cdsac", "sac")}
+    note = ""
+    if best["cdsac"] and best["sac"]:
+        e = V.difference(best["cdsac"], best["sac"], "best-model return C-DSAC − SAC", digits=0)
+        parts.append(V.directional(e, +1, "best model", profile=ctx.profile))
+        note = (f"at {steps} steps, best models (mean over seeds): C-DSAC "
+                f"{np.mean(list(best['cdsac'].values())):.0f} ({100 * np.mean(list(best['cdsac'].values())) / HUMANOID_LEVEL:.0f} % "
+                f"of the thesis's {HUMANOID_LEVEL} at 1M), SAC {np.mean(list(best['sac'].values())):.0f} "
+                f"({100 * np.mean(list(best['sac'].values())) / HUMANOID_LEVEL:.0f} %)")
+    return V.combine(parts, claim, profile=ctx.profile, note=note, quote=quote, conjunction=True)
+
+
 def evaluate(ctx: ReportContext) -> list[Verdict]:
-    """One verdict per claim of Section 3.5.3, in the order of the text."""
+    """One verdict per claim of Section 3.5.2 (and Figure 3.5's of 3.5.3), in the order of the text."""
     runs = per_run(common.curves(ctx))
     fig35 = per_run(common.curves(ctx, "fig_3_5"))
     statements = {s["id"]: s["text"] for s in (ctx.reference.get("Fig 3.4", {}).get("statements") or [])}
@@ -180,11 +218,16 @@ def evaluate(ctx: ReportContext) -> list[Verdict]:
             return V.not_testable(claim, why, profile=prof, quote=statements.get(cid, ""))
         return V.directional(e, direction, claim, profile=prof, quote=statements.get(cid, ""))
 
-    # Humanoid: C-DSAC clearly ahead of SAC, about 5730 after 1M steps (a size: within 15 %)
-    v = end_of_training("humanoid", "Humanoid-v4", "Humanoid: C-DSAC ahead of SAC after 1M steps, near 5730", +1)
-    if v.label != V.NOT_TESTABLE:
-        level = float(np.mean(list(per_seed(runs, "cdsac", "Humanoid-v4", "final").values())))
-        v = V.sized(v, level / 5730, (0.85, 1.15), "C-DSAC's final return / 5730")
+    # Humanoid: C-DSAC clearly ahead of SAC, about 5730 after 1M steps (a size: within 15 %); at a reduced
+    # budget the lead itself, by learning speed and by the best model (the claim's own size is for 1M steps)
+    claim = HUMANOID_CLAIM
+    if full_length(("cdsac", "sac"), "Humanoid-v4") or compare(runs, "cdsac", "sac", "Humanoid-v4", "speed") is None:
+        v = end_of_training("humanoid", "Humanoid-v4", claim, +1)
+        if v.label != V.NOT_TESTABLE:
+            level = float(np.mean(list(per_seed(runs, "cdsac", "Humanoid-v4", "final").values())))
+            v = V.sized(v, level / HUMANOID_LEVEL, (0.85, 1.15), f"C-DSAC's final return / {HUMANOID_LEVEL}")
+    else:
+        v = humanoid_lead(ctx, runs, statements.get("humanoid", ""))
     out.append(v)
 
     # Hopper: same level, C-DSAC considerably faster (learning speed at any budget), by the two measures
@@ -210,18 +253,25 @@ def evaluate(ctx: ReportContext) -> list[Verdict]:
     e = compare(both, "sac_cdsac_code", "sac", "HalfCheetah-v4", "final", ctx)
     claim = "Fig 3.5: SAC rebuilt from the C-DSAC code behind SB3's SAC"
     q = statements.get("sac_from_cdsac", "")
-    out.append(V.not_testable(claim, "not run", profile=prof, quote=q) if e is None else
-               V.directional(e, -1, claim, profile=prof, quote=q))
+    if e is None:
+        out.append(V.not_testable(claim, "not run", profile=prof, quote=q))
+    elif not steps_of(both, ("sac_cdsac_code", "sac"), "HalfCheetah-v4") >= THESIS_STEPS:
+        # "after one million iterations": an end-of-training claim, tested by runs of that length only
+        steps = steps_label(steps_of(both, ("sac_cdsac_code", "sac"), "HalfCheetah-v4"))
+        out.append(V.not_testable(claim, f"{steps} of 1M steps; the gap at that length is shown, not judged",
+                                  profile=prof, quote=q, effects=(e,)))
+    else:
+        out.append(V.directional(e, -1, claim, profile=prof, quote=q))
     return out
 
 
 def build(ctx: ReportContext) -> Artefact:
     verdicts = evaluate(ctx)
     budget = common.budget_of(ctx, common.records(ctx))
-    md = (f"Each stated result of Section 3.5.3 and its verdict. Per run: **final** = mean of its last {LAST_EVALS} "
+    md = (f"Each stated result of Section 3.5.2 (and Figure 3.5's, of Section 3.5.3) and its verdict. Per run: **final** = mean of its last {LAST_EVALS} "
           "evaluations, **learning speed** = mean over all its evaluations (area under the curve over its length). "
-          "C-DSAC and SAC are compared by the mean over seeds of their per-seed difference (paired by seed) with a 95 % "
-          f"bootstrap interval ({V.BOOT_REPS} resamples, fixed random state, `harness/verdicts.py`); an ordering counts "
+          "C-DSAC and SAC are compared by the mean over seeds of their per-seed difference (paired by seed) with its 95 % "
+          "Student-t interval (`harness/verdicts.py`); an ordering counts "
           f"only when the interval excludes 0 and each side has at least {V.MIN_RUNS} seeds. Claims about the end of 1M "
           "steps are tested only by runs of that length; claims about learning speed are tested over the steps that were "
           "run (`reproductions/ch3/claims.py`).\n\n" + "\n".join(f"- {v}" for v in verdicts) + hopper_table(ctx))

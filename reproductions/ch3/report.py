@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from harness.report import Artefact, ReportContext, drawn_by
+import agents.cdsac.losses
+from harness import plotting
+from harness.report import Artefact, ReportContext, computed_once, drawn_by
 from reproductions.ch3 import (
     ablations,
     claims,
@@ -33,8 +35,8 @@ NOTES = """
 - **Table 3.3** re-evaluates each run's best model (the periodic evaluation with the highest mean) on fresh
   episodes; under reduced budgets it is a snapshot of early training.
 - **Failed jobs** are listed with their error; a diverged run is a result, not a gap.
-- **Claims** gives each stated result of Section 3.5.3 a verdict from the records: supported, contradicted,
-  not resolved (the seeds' interval of the difference contains 0) or not testable at this budget (a claim about
+- **Claims** gives each stated result of Section 3.5.2 (and Figure 3.5's, of 3.5.3) a verdict from the records: supported, contradicted,
+  not resolved (the seeds' 95 % Student-t interval of the difference contains 0) or not testable at this budget (a claim about
   the end of 1M steps under a reduced budget). Under `quick`, only learning-speed claims can be tested, and only
   over the steps that were run.
 - **Figures 3.1/3.2 and 2.2/2.3** need no records: they are computed when the report is built (exact
@@ -112,8 +114,12 @@ def _gmm(ctx: ReportContext) -> list[Artefact]:
 
 def build(ctx: ReportContext) -> list[Artefact]:
     arts: list[Artefact] = []
-    arts += drawn_by(tab_2_1_2_2_fig_2_2_2_3, _gmm(ctx))
-    arts += drawn_by(fig_3_1_3_2, _lemma_figures(ctx))
+    # computed, not read from records: stored with their inputs' fingerprint, so a redraw on another CPU keeps them
+    here = Path(__file__)
+    arts += drawn_by(tab_2_1_2_2_fig_2_2_2_3, computed_once(
+        ctx, "gmm", [tab_2_1_2_2_fig_2_2_2_3, agents.cdsac.losses, plotting, here], lambda: _gmm(ctx)))
+    arts += drawn_by(fig_3_1_3_2, computed_once(
+        ctx, "lemma", [fig_3_1_3_2, agents.cdsac.losses, plotting, here], lambda: _lemma_figures(ctx)))
     for script in (tab_3_1_3_2, fig_3_3, fig_3_4, tab_3_3, rliable_aggregate, fig_3_5, ablations, overestimation_fig, psi,
                    claims, peers):
         arts += drawn_by(script, script.build(ctx))

@@ -13,11 +13,15 @@ Readings (written down here and in the report):
   (with 5 episodes per evaluation, 15 episodes per seed): one evaluation is too noisy for rates.
 * "Task-solving": a success rate of at least :data:`SOLVED` (0.5) over those episodes.
 * Verdicts are :mod:`harness.verdicts`'s: the effect is the difference of the two variants' means
-  over seeds with a 95 % bootstrap interval, the variants resampled apart (the variants run in
-  different environments, so a seed of one has no partner in the other); supported or contradicted
-  only when the interval excludes 0; a claim read at two rates that resolve in opposite directions
-  is "mixed"; a claim about solving the task when no variant gets near it is "not testable at this
-  budget".
+  over seeds with Welch's 95 % interval, the variants taken apart (unpaired). Why not paired, though
+  the arms share seed numbers: a seed fixes a run's network initialisation, exploration noise and
+  cube starts, but the variants consume them differently (another env, another algorithm, another
+  number of episodes), so seed k of one variant has no more in common with seed k of the other than
+  with any other seed; whatever positive correlation the shared start draws leave only widens Welch's
+  interval; and the TD3 arms have 3 seeds where the PPO arms have 5. Supported or contradicted only
+  when the interval excludes 0; a claim read at two rates that resolve in opposite directions is
+  "mixed"; a claim about solving the task (reaching :data:`SOLVED`) is "not testable at this budget"
+  when no run of any arm of Figures 4.3/4.4 reaches it (the reach rule, :func:`harness.verdicts.unreached`).
 """
 
 from __future__ import annotations
@@ -250,18 +254,22 @@ def verdict_faster(cmp: dict, *, profile: str, quote: str = "") -> list[Verdict]
         v1 = V.not_testable(claim, "one of the variants has no runs", profile=profile, quote=quote)
     else:
         e = _ik_minus_joint(s, "success rate", il, jl)
-        if max(mean(s["ik"]), mean(s["joint"])) < SOLVED:
-            v1 = V.not_testable(claim, f"{at} no variant reaches a success rate of {SOLVED}", profile=profile,
-                                quote=quote, effects=(e,))
+        why = V.unreached({il: s["ik"], jl: s["joint"]}, SOLVED, "success rate")
+        if why:
+            v1 = V.not_testable(claim, f"{at} {why}", profile=profile, quote=quote, effects=(e,))
         else:
             v1 = V.directional(e, +1, claim, profile=profile, note=at, quote=quote)
     return [v1, _ik_higher_return(r, f"{il} has the higher return at equal wall-clock time", il, jl, at,
                                   profile=profile, quote=quote)]
 
 
-def verdict_td3(cmp: dict, *, profile: str, quote: str = "") -> list[Verdict]:
+def verdict_td3(cmp: dict, *, profile: str, quote: str = "", controls: dict | None = None) -> list[Verdict]:
     """Figure 4.4: neither variant solves the task in the time (each variant's success rate below
-    :data:`SOLVED`, its interval included); TD3-IK ends at a higher (suboptimal) return."""
+    :data:`SOLVED`, its interval included); TD3-IK ends at a higher (suboptimal) return.
+
+    "Neither solves" follows the reach rule (:func:`harness.verdicts.never_reached`): testable only
+    when some run reaches :data:`SOLVED`, of these arms or of ``controls`` ({label: {seed: success
+    rate}}, Figure 4.3's PPO arms at their own horizon: the thesis has PPO-IK solve the task)."""
     jl, il = cmp["labels"]
     T = cmp["T_hours"]
     s, r = cmp["eval_is_success"], cmp["eval_return_mean"]
@@ -270,9 +278,9 @@ def verdict_td3(cmp: dict, *, profile: str, quote: str = "") -> list[Verdict]:
     if math.isnan(T) or not s["joint"] or not s["ik"]:
         v1 = V.not_testable(claim, "one of the variants has no runs", profile=profile, quote=quote)
     else:
-        parts = [V.directional(V.one_sample(s[k], f"success rate {lab} − {SOLVED}", reference=SOLVED), -1, lab,
-                               profile=profile) for k, lab in (("ik", il), ("joint", jl))]
-        v1 = V.combine(parts, claim, profile=profile, note=at, quote=quote)
+        v1 = V.never_reached({il: s["ik"], jl: s["joint"]}, SOLVED, "success rate", claim,
+                             controls={f"{k} (Fig 4.3)": v for k, v in (controls or {}).items() if v},
+                             profile=profile, note=at, quote=quote)
     return [v1, _ik_higher_return(r, f"{il} ends at a higher return than {jl}", il, jl, at, profile=profile, quote=quote)]
 
 

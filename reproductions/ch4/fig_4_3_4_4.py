@@ -127,8 +127,13 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
 
     cmp = common.compare_wallclock(cur, joint_exp, ik_exp, (labels[joint_exp], labels[ik_exp]))
     quote = " ".join(f"“{s['text'].strip()}” (line {s.get('line')})" for s in ref.get("statements", [])[:1])
-    judge = common.verdict_faster if fid == "Fig 4.3" else common.verdict_td3
-    verdicts = judge(cmp, profile=ctx.profile, quote=quote)
+    if fid == "Fig 4.3":
+        verdicts = common.verdict_faster(cmp, profile=ctx.profile, quote=quote)
+    else:  # Figure 4.3's arms are the positive control of "neither TD3 variant solves the task"
+        pj, pi = common.FIGURE_PAIRS["Fig 4.3"]
+        ppo = common.compare_wallclock(cur, pj, pi, (common.experiment_label(ctx, pj), common.experiment_label(ctx, pi)))
+        controls = {ppo["labels"][1]: ppo["eval_is_success"]["ik"], ppo["labels"][0]: ppo["eval_is_success"]["joint"]}
+        verdicts = common.verdict_td3(cmp, profile=ctx.profile, quote=quote, controls=controls)
     T = cmp["T_hours"]
     stem = "fig_4_3" if fid == "Fig 4.3" else "fig_4_4"
     fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.0), squeeze=False)

@@ -3,7 +3,10 @@ causes of Section 2.1.4.2 and the smoothness of Section 4.3, from records only (
 
 from __future__ import annotations
 
-from harness.report import Artefact, ReportContext, drawn_by
+from pathlib import Path
+
+from harness import plotting
+from harness.report import Artefact, ReportContext, computed_once, drawn_by
 from reproductions.ch4 import env_speed, fig_2_1_4_1_4_2, fig_4_3_4_4, narrowness, search, smoothness, termination
 
 NOTES = """
@@ -53,10 +56,13 @@ NOTES = """
   alike, so a fixed-start success rate is 0 or 1 per evaluation.
 - **Verdicts** are computed from the records by `reproductions/ch4/common.py` with the harness's rules
   (`harness/verdicts.py`): a run's value at a horizon is the mean of its last 3 evaluations; the effect is the
-  difference of the variants' means over seeds with a 95 % bootstrap interval (the variants resampled apart);
-  "supported" or "contradicted" only when the interval excludes 0, "not resolved" otherwise; "task-solving" is
-  a success rate of at least 0.5, and a claim about it is "not testable at this budget" when no variant gets
-  there. Every verdict of a reduced profile says "at this budget": the thesis's runs took hours per run, ours
+  difference of the variants' means over seeds with Welch's 95 % interval. The arms are compared unpaired
+  although they share seed numbers: a seed's network initialisation, exploration noise and cube starts are
+  consumed differently by each variant, so seed k of one has no partner in the other, and the TD3 arms have 3
+  seeds where the PPO arms have 5. "Supported" or "contradicted" only when the interval excludes 0, "not
+  resolved" otherwise (identical runs give no interval); "task-solving" is a success rate of at least 0.5, and
+  a claim about it (Fig 4.3's "sooner", Fig 4.4's "neither solves") is "not testable at this budget" when no run
+  of Figures 4.3/4.4 reaches it: then "does not solve" cannot be told from "does not solve yet". Every verdict of a reduced profile says "at this budget": the thesis's runs took hours per run, ours
   minutes, with our reward weights.
 - **Terminations.** The thesis's "suicide" is a crash into the wall; our IK env also ends an episode when a
   planned move times out (a rule of ours, not the thesis's), and under the naive reward episodes end early
@@ -69,7 +75,12 @@ NOTES = """
 
 def build(ctx: ReportContext) -> list[Artefact]:
     arts: list[Artefact] = []
-    for script in (fig_2_1_4_1_4_2, fig_4_3_4_4, termination, smoothness, narrowness, search, env_speed):
+    # the renders are computed, not read from records: stored with their inputs' fingerprint (the scene's code),
+    # so that a redraw on another CPU keeps them byte-identical
+    renders = Path(fig_2_1_4_1_4_2.__file__).parents[2] / "envs" / "panda"
+    arts += drawn_by(fig_2_1_4_1_4_2, computed_once(ctx, "renders", [fig_2_1_4_1_4_2, plotting, renders],
+                                                    lambda: fig_2_1_4_1_4_2.build(ctx)))
+    for script in (fig_4_3_4_4, termination, smoothness, narrowness, search, env_speed):
         arts += drawn_by(script, script.build(ctx))
     order = ["Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", termination.ID, smoothness.ID, narrowness.ID, search.ID,
              env_speed.ID]

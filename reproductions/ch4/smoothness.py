@@ -39,8 +39,9 @@ RL-IK moves its target at every physics step along the LM iterates at a bounded 
 joint env's control rate) is the sequence of commanded configurations, closer to the planned path, blind to the
 servo's snaps between two commands. The thesis attributes the smoothness to "joint updates that align with
 consistent spatial directions dictated by the LMA solver"; at 240 Hz part of any difference is the low-level
-controller. Values: each run's last evaluations (mean of 3), mean over seeds; the verdict reads the 240 Hz
-dimensionless jerk.
+controller. Values: each run's last evaluations (mean of 3), mean over seeds; the verdict reads the
+dimensionless jerk at both rates: supported when both resolve smoother, "mixed" when they resolve in opposite
+directions, not resolved otherwise.
 """
 PANELS = ("eval_joint_log_dimensionless_jerk", "eval_joint_log_dimensionless_jerk_20hz", "eval_joint_path_length")
 

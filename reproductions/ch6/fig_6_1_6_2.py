@@ -18,7 +18,6 @@ from harness.report import Artefact, ReportContext
 from reproductions.ch6 import common
 
 INACTIVE = 1e-6
-ACTIVE_MARGIN = 0.1  # "stay active": fewer than one in ten generated learners drop out, the interval included
 
 
 def weights_at_transition(c: pd.DataFrame) -> tuple[list[float], list[float], int] | None:
@@ -98,9 +97,9 @@ def _build_one(ctx, fid, exp, algorithm, title, thesis, claim_n_inactive=None) -
     share = (df["generated_inactive_next"] / gen_cols.where(gen_cols > 0)).dropna()
     quote = common.quote(ctx, fid, 0)
     if claim_n_inactive is None:
-        # "the old learners remain active together with a new active column": no generated learner drops out
-        verdict = V.absent(V.one_sample(share.to_list(), "share of generated learners inactive next"), ACTIVE_MARGIN,
-                           "the generated learners stay active in the next iteration", profile=ctx.profile, quote=quote)
+        # "In the best case, the generated columns remain active": a case that can happen, not a rule; the
+        # claim holds when some run shows it (all generated learners active one iteration later)
+        verdict = best_case(share.to_list(), ctx.profile, quote)
     else:
         # "four out of six ... have zero weight in the next phase": most of them drop out
         verdict = V.directional(V.one_sample(share.to_list(), "share of generated learners inactive next − 0.5",
@@ -108,6 +107,21 @@ def _build_one(ctx, fid, exp, algorithm, title, thesis, claim_n_inactive=None) -
                                 profile=ctx.profile, note=f"thesis: {claim_n_inactive} of 6", quote=quote)
     return Artefact(fid, title, status, files=files, thesis=thesis, ours=ours, budget=budget,
                     markdown="\n\n".join(md + [f"- {verdict}"]), claims=[verdict])
+
+
+def best_case(shares: list[float], profile: str, quote: str) -> V.Verdict:
+    """Fig 6.1's claim, "in the best case, the generated columns remain active" (line 2898): that the
+    case occurs, as Figure 6.1 shows it once (Fig 6.2 being the other case). Supported when at least one
+    run keeps every generated learner active one iteration later; otherwise not resolved (not seen in
+    n runs: the best case may be rarer). The share inactive over runs is shown with its interval."""
+    claim = "the generated learners can all stay active in the next iteration (the best case)"
+    if not shares:
+        return V.not_testable(claim, "no runs", profile=profile, quote=quote)
+    e = V.one_sample(shares, "share of generated learners inactive next")
+    seen = sum(1 for x in shares if x == 0)
+    label = V.SUPPORTED if seen else V.NOT_RESOLVED
+    return V.Verdict(label, claim, (e,), f"every generated learner active next in {seen} of {len(shares)} runs",
+                     profile, quote)
 
 
 def build(ctx: ReportContext) -> list[Artefact]:

@@ -181,9 +181,14 @@ def _build_one(ctx: ReportContext, fid: str, exp: str, env: str, cur_all: pd.Dat
     files = _plot(ctx, fid, c, budget, data)
     ref_rows = c[c["phase"] == "refinement"]
     profile = ctx.profile
-    v_div = verdicts.diversity_grows_as_error_falls(ref_rows, group="variant", profile=profile,
-                                                    claim="diversity grows as the error falls (refinement iterations)",
-                                                    quote=common.quote(ctx, "Fig 6.4", 1))
+    # as the thesis words it, per variant: "the same tendency" for each variant's error (line 2967), and a
+    # correlation with the generalisation error found with the NL variant (lines 2553, 3016, 3024)
+    v_divs = [verdicts.diversity_grows_as_error_falls(
+        ref_rows[ref_rows["variant"] == var] if "variant" in ref_rows else ref_rows, group="variant", profile=profile,
+        claim=claim, quote=common.quote(ctx, "Fig 6.4", q))
+        for var, claim, q in (("LL", "LL: diversity has the same tendency as the validation error (refinement iterations)", 1),
+                              ("NL", "NL: diversity correlates with the validation error, rising as it falls "
+                                     "(refinement iterations)", 2))]
     v_nl = verdicts.nl_beats_ll(r.assign(variant=r["algorithm"].map(VARIANT)), profile=profile,
                                 claim="NL ends with fewer validation errors than LL", quote=common.quote(ctx, fid, 0))
     pl = _plateau(c)
@@ -205,7 +210,7 @@ def _build_one(ctx: ReportContext, fid: str, exp: str, env: str, cur_all: pd.Dat
         claims += [v_nl6, v_ll6]
         after6_lines = [f"- {v_nl6}", f"- {v_ll6} (\"does not improve\": by less than {100 * IMPROVE_MARGIN:g} % "
                         "of the validation set, the whole interval below that margin)"]
-    claims.append(v_div)
+    claims += v_divs
     md = [f"Data: {data}. Refinement iterations run: {common.fmt_ms(r['n_refinement_iters'], 0, n=False)}.",
           "",
           f"- Validation error (mean over runs): {plateau_txt}.",
@@ -222,7 +227,8 @@ def _build_one(ctx: ReportContext, fid: str, exp: str, env: str, cur_all: pd.Dat
           *after6_lines,
           *(f"- {v}" for _, v in sorted(v_course.items())),
           f"- {v_nl}",
-          f"- {v_div}" + diversity_trend_note(ref_rows)]
+          *(f"- {v}" for v in v_divs[:-1]),
+          f"- {v_divs[-1]}" + diversity_trend_note(ref_rows)]
     csv = (c[["algorithm", "seed", "phase", "iteration", "k", "misclassified_train", "misclassified_val", "master_objective",
               "diversity_train", "diversity_val", "n_train", "n_val"]].to_dict("records")
            if {"n_train", "n_val"} <= set(c.columns) else [])

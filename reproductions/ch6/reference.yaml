@@ -81,7 +81,7 @@ sizes: {n_train: 10000, n_val: 2000}
     - [75.25, 73.55, 82.54, 78.45]
   statements:
     - "The weak base learners have an average validation accuracy of 72.47 % over five runs (line 2994)."
-    - "The ensembles reach an accuracy significantly better than the individual base learners (line 3017)."
+    - "The results in Table (6.6) and (6.7) show that the generated ensemble models have the potential to reach an accuracy which is significantly better than the accuracy of the individual base learners (line 3020)."
 "Tab 6.8":
   caption: DECOLEARN meta-parameters
   lines: 3031-3041
@@ -102,7 +102,7 @@ sizes: {n_train: 10000, n_val: 2000}
   caption: Learner weights at the end of the generation phase and one iteration later, CIFAR-10
   lines: 2898-2902
   statements:
-    - "The generation phase ends after 2 iterations; in the next iteration the old learners remain active together with a new active column."
+    - "In the best case, the generated columns remain active in the refinement phase. This is illustrated when running the DDA generation phase on an instance of CIFAR-10, where after 2 iterations the phase ends and all generated base learners stay active, see Figure 6.1 (line 2898)."
 "Fig 6.2":
   caption: Weights of six generated learners and one iteration later, MNIST
   lines: 2898, 2906
@@ -118,4 +118,5 @@ sizes: {n_train: 10000, n_val: 2000}
   lines: 2967, 3121-3152
   statements:
     - "LL stops improving after the sixth iteration; NL keeps improving with more learners (line 2967)."
-    - "The average diversity has the same tendency (line 2967); generalization error falls as average diversity rises (lines 2588, 3013)."
+    - "Interestingly, the average diversity has the same tendency as illustrated in Figures 6.4e and 6.4f (line 2967)."
+    - "Experiments with this variant [NL] reveal a correlation between generalization error and a broader definition of ensemble diversity (line 3016); model diversity as defined by [125], seems to be correlated to the generalization error (line 3024); the generalization error decreases as diversity increases (line 2553)."

@@ -34,7 +34,7 @@ BASE_NOTES = """
 - **Times** are the DDA loop on one CPU thread of this machine (PyTorch CPU), data loading excluded; the
   thesis's are TensorFlow 2.3 with GUROBI on an i7-1165G7. Compare ratios, not seconds.
 - **Verdicts** are computed from the records by `reproductions/ch6/verdicts.py` with the harness's rules
-  (`harness/verdicts.py`): runs paired by seed, the effect (a mean difference) with a 95 % bootstrap
+  (`harness/verdicts.py`): runs paired by seed, the effect (a mean difference) with a 95 % Student-t
   interval; "supported" needs the interval to exclude 0 in the claimed direction, fewer than 3 runs an arm
   is "not resolved", "at this budget" marks every verdict of a reduced profile.
 - **Baselines the thesis lacks** (LPBoost and bagging with the same learners; one CNN with about the

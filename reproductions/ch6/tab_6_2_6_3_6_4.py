@@ -12,7 +12,9 @@ in the thesis (the two columns are identical there).
 from __future__ import annotations
 
 import warnings
+from dataclasses import replace
 
+import numpy as np
 import pandas as pd
 
 from harness.report import Artefact, ReportContext
@@ -162,6 +164,8 @@ def build(ctx: ReportContext) -> list[Artefact]:
                                           profile=ctx.profile,
                                           claim="not in the thesis: DDA NL (learners on R) below LPBoost (learners on T)")
         size_md = _data_size_section(ctx, env, nl)
+        if env == common.HARD:
+            v_init = replace(v_init, caveat=_init_caveat(ctx, env, nl))
         md += (f"\n\nData: {common.env_label(ctx, env)}, {common.data_label(_cat(ll, nl))}; at most 10 refinement "
                "iterations, stopped earlier by (6.13) with ε = 1e-3 (the thesis does not state its refinement length).\n\n"
                + _baseline_rows(ctx, env, nl)
@@ -197,6 +201,26 @@ def _improvement_verdicts(nl: pd.DataFrame, profile: str, arm: str = "NL") -> tu
                                   claim=f"implied: the refinement phase improves on the generation phase's ensemble ({arm}) "
                                         f"{implied}")
     return v_init, v_gen
+
+
+def _init_caveat(ctx, env: str, nl: pd.DataFrame) -> str:
+    """Where Table 6.4's implied claim (final ensemble below its initial learner) stands beside this
+    table's own setting: at the data size of ``data_size`` and at ν = 0.5 (Table 6.5's runs)."""
+    if nl.empty or "initial_misclassified_val" not in nl:
+        return ""
+    bits = [f"this verdict is at {int(nl['n_train'].iloc[0])} training images and ν = {float(nl['nu'].iloc[0]):g}"
+            if "nu" in nl else f"this verdict is at {int(nl['n_train'].iloc[0])} training images"]
+    big = common.with_generation_end(ctx, SIZE_EXP, common.sub(common.records(ctx, SIZE_EXP), "dda_nl", env))
+    if not big.empty and int(big["n_train"].iloc[0]) != int(nl["n_train"].iloc[0]):
+        v_big, _ = _improvement_verdicts(big, ctx.profile)
+        bits.append(f"at {int(big['n_train'].iloc[0])} images it is {v_big.shown_label} ({len(big)} runs)")
+    nu = common.records(ctx, "nu")
+    if not nu.empty and {"nu", "initial_misclassified_val", "misclassified_val"} <= set(nu.columns):
+        at = nu[np.isclose(nu["nu"].astype(float), 0.5)]
+        if not at.empty:
+            wins = int((at["misclassified_val"].astype(float) < at["initial_misclassified_val"].astype(float)).sum())
+            bits.append(f"at ν = 0.5 (Table 6.5's runs) the final ensemble beats its initial learner in {wins} of {len(at)} runs")
+    return "; ".join(bits)
 
 
 SIZE_EXP = "data_size"

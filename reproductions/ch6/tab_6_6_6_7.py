@@ -11,6 +11,8 @@ accuracy of the learner that is best on the training set.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 
@@ -89,9 +91,12 @@ def _build_one(ctx: ReportContext, fid: str, recs: pd.DataFrame) -> Artefact:
                   "built and the run's outcome is that constant learner" if dead else "")
                + ". These runs are part of the method's outcome with these learners and stay in the verdict; the "
                "second reading below leaves them out."]
-    claim = f"the ensemble is more accurate than its best base learner ({kind} learners)"
+    claim = f"the ensemble can be more accurate than its best base learner ({kind} learners)"
     v = verdicts.ensemble_beats_best_learner({kind: dda}, profile=ctx.profile, claim=claim,
                                              quote=common.quote(ctx, "Tab 6.7", 1))
+    # the thesis hedges ("have the potential to reach"): tested as the mean over runs, a stronger statement
+    v = replace(v, caveat="the thesis says the ensembles \"have the potential to reach\" a better accuracy: the test "
+                          "(the mean over runs) asks more than that, so \"not resolved\" does not contradict it")
     md += ["", f"- {v}"]
     lpb = common.sub(recs, lpb_alg, common.HARD)
     v_lpb = verdicts.better_everywhere({kind: (dda, lpb)}, "val_accuracy", "DDA", "LPBoost", lower_is_better=False,

@@ -3,7 +3,7 @@
 Each function takes a DataFrame with one row per run (columns named in its docstring) or per
 iteration, and returns a :class:`harness.verdicts.Verdict`. Nothing is hard-coded: a verdict
 changes when the records do. The rules are :mod:`harness.verdicts`'s: runs of two arms are paired
-by seed, the effect is the mean difference with a 95 % bootstrap interval, "supported" needs the
+by seed, the effect is the mean difference with its 95 % Student-t interval, "supported" needs the
 interval to exclude 0 in the claimed direction, fewer than 3 runs an arm is "not resolved", a claim
 over every problem is "mixed" when the problems resolve in opposite directions, and a claim that
 states a size ("about twice") is "partly supported" when only its direction holds.
@@ -76,7 +76,7 @@ def lower_by_factor(a: pd.DataFrame, b: pd.DataFrame, metric: str, what_a: str, 
     paired = e.paired
     factor = float(np.mean(list(pb.values())) / np.mean(list(pa.values())))
     seeds = sorted(set(pa) & set(pb)) if paired else None
-    ci = V.bootstrap_ratio([pb[s] for s in seeds] if paired else list(pb.values()),
+    ci = V.ratio_interval([pb[s] for s in seeds] if paired else list(pb.values()),
                            [pa[s] for s in seeds] if paired else list(pa.values()), paired)
     return V.sized(direction, factor, band, f"factor {what_b}/{what_a}", ci)
 
@@ -108,7 +108,7 @@ def generation_phase_helps(with_gen: pd.DataFrame, without: pd.DataFrame, metric
     direction = V.directional(e, -1, claim, profile=profile, quote=quote)
     tw, to = per_seed(with_gen, time), per_seed(without, time)
     ratio = float(np.mean(list(tw.values())) / np.mean(list(to.values())))
-    ci = V.bootstrap_ratio(list(tw.values()), list(to.values()), paired=False)
+    ci = V.ratio_interval(list(tw.values()), list(to.values()), paired=False)
     return V.sized(direction, ratio, ABOUT_TWICE, "time ratio with/without", ci)
 
 

@@ -36,7 +36,7 @@ BASE_NOTES = """
 - **Means over runs** (seeds); bands in the figures are the range over runs. Times are fitting times on
   one CPU thread of this machine, data loading excluded.
 - **Verdicts** are computed from the records by `reproductions/ch7/verdicts.py` with the harness's rules
-  (`harness/verdicts.py`): test-accuracy differences over runs paired by seed with a 95 % bootstrap interval;
+  (`harness/verdicts.py`): test-accuracy differences over runs paired by seed with a 95 % Student-t interval;
   fewer than 3 runs an arm is "not resolved", "at this budget" marks a reduced profile, and the smoke budget is
   "not testable at this budget".
 """

@@ -4,7 +4,7 @@ Each function takes a DataFrame with one row per run (columns ``algorithm``, ``e
 ``test_accuracy`` in %, and for the cost ``n_parameters`` and ``fit_wall_time_s``) and returns a
 :class:`harness.verdicts.Verdict`. Nothing is hard-coded: a verdict changes when the records do.
 The rules are :mod:`harness.verdicts`'s: "A beats B" on a data set is the mean test-accuracy
-difference A − B over runs paired by seed with a 95 % bootstrap interval; a claim over every data set
+difference A − B over runs paired by seed with a 95 % Student-t interval; a claim over every data set
 with the arms is "mixed" when data sets resolve in opposite directions; fewer than 3 runs an arm is
 "not resolved"; the smoke budget is "not testable at this budget".
 """
