@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from harness.config import PROFILES, load_chapter
@@ -246,6 +247,58 @@ def provenance(records, chapter: str, profile: str, results_root: Path) -> list[
     return lines
 
 
+def provenance_data(records, chapter: str, profile: str, results_root: Path) -> dict[str, Any]:
+    """What :func:`provenance` says, as data (``provenance.json`` beside the report): the command, the
+    records' commits, per machine its records and speed probes, and the tracked files that differ."""
+    import pandas as pd
+
+    commits = sorted({str(c) for c in records.get("git_commit", []) if isinstance(c, str) and c}) if not records.empty else []
+    machines = []
+    if not records.empty and "machine" in records:
+        probes = pd.to_numeric(records["cpu_probe_s"], errors="coerce") if "cpu_probe_s" in records else None
+        for name, idx in records.groupby(records["machine"].fillna("not named")).groups.items():
+            p = probes.loc[idx].dropna() if probes is not None else pd.Series(dtype=float)
+            machines.append({"machine": str(name), "records": len(idx),
+                             "cpu_probe_s": {"median": round(float(p.median()), 4), "min": round(float(p.min()), 4),
+                                             "max": round(float(p.max()), 4)} if len(p) else None})
+    return {"command": f"python -m harness report {chapter} --profile {profile}", "records_commits": commits,
+            "machines": machines, "dirty_files": dirty_files(ignore=results_root)}
+
+
+def _effect_cells(v: Verdict) -> tuple[str, str]:
+    """A verdict's effects as "effect [95 % CI]" and "n" cells (one entry per effect)."""
+    eff, ns = [], []
+    for e in v.effects:
+        d = e.digits
+        ci = f" [{e.low:+.{d}f}, {e.high:+.{d}f}]" if np.isfinite(e.low) else f" ({e.no_interval or 'no interval'})"
+        eff.append(f"{e.name} {e.estimate:+.{d}f}{ci}")
+        ns.append(str(e.n_a) if e.n_b is None else f"{e.n_a}/{e.n_b}{' paired' if e.paired else ''}")
+    return "; ".join(eff) or "—", "; ".join(ns) or "—"
+
+
+def answers(artefacts: list[Artefact], ctx: ReportContext, headline: str = "") -> list[str]:
+    """The report's first section: every claim the chapter tests with its verdict, effect, interval and
+    n, and the chapter's headline figure (``headline``: an artefact id; its first PNG)."""
+    rows = []
+    for a in artefacts:
+        for v in a.claims:
+            effect, n = _effect_cells(v)
+            link = f"[{a.id}](#{_anchor(f'{a.id}: {a.title}')})"
+            rows.append([link, v.claim, f"**{v.shown_label}**", effect, n])
+    out = ["## Answers: the thesis's claims and their verdicts", ""]
+    if rows:
+        out += [md_table(["id", "claim", "verdict", "effect [95 % CI]", "n"], rows), "",
+                "Each verdict's notes, caveats and the thesis's words are in its section below; the rules are in "
+                "\"How to read this report\".", ""]
+    else:
+        out += ["No claim of the thesis is tested by this chapter's records at this profile.", ""]
+    fig = next((a for a in artefacts if a.id == headline), None)
+    png = next((Path(f) for f in (fig.files if fig else []) if Path(f).suffix == ".png"), None)
+    if png is not None:
+        out += [f"**{fig.id}**, {fig.title}:", "", ctx.image(png, fig.id), ""]
+    return out
+
+
 # Machines whose median probes are further apart than this ratio ran at different speeds, and wall-clock
 # axes mix them (one machine here has run Hopper SAC at 56 steps/s and, a later session, at 15).
 SPEED_SPREAD = 1.5
@@ -334,7 +387,10 @@ def build_chapter_report(chapter: str, profile: str, results_root: Path) -> Path
     records = load_records(results_root, profile, chapter)
     lines = [f"# {cfg.get('title', chapter)}", ""]
     lines += [f"**Profile: `{profile}`.** {BUDGET_LABEL[profile]}", ""]
-    lines += provenance(records, chapter, profile, Path(results_root))
+    foot = provenance(records, chapter, profile, Path(results_root))
+    if any(line.startswith("**Drawn from a checkout that differs") for line in foot):
+        lines += ["**Drawn from uncommitted code**: see Provenance at the end.", ""]
+    lines += answers(artefacts, ctx, getattr(module, "HEADLINE", ""))
 
     lines += ["## Records", ""]
     if records.empty:
@@ -369,12 +425,18 @@ def build_chapter_report(chapter: str, profile: str, results_root: Path) -> Path
         if a.markdown:
             lines += [a.markdown.rstrip(), ""]
         for f in a.files:
-            if Path(f).suffix == ".png":
+            if Path(f).suffix == ".png" and ctx.image(Path(f), a.id) in lines:  # the headline figure, under Answers
+                lines += [f"The figure is shown under [Answers](#answers-the-thesiss-claims-and-their-verdicts) "
+                          f"([PNG]({ctx.rel(Path(f))})).", ""]
+            elif Path(f).suffix == ".png":
                 lines += [ctx.image(Path(f), a.id), ""]
             elif Path(f).suffix in (".csv", ".md"):
                 lines += [f"Data: [{Path(f).name}]({ctx.rel(Path(f))})", ""]
     if notes:
         lines += ["## How to read this report", "", notes.strip(), ""]
+    lines += ["## Provenance", "", *foot, "Also in [provenance.json](provenance.json).", ""]
+    write_bytes_atomic(out_dir / "provenance.json",
+                       (json.dumps(provenance_data(records, chapter, profile, Path(results_root)), indent=1) + "\n").encode())
     path = out_dir / "REPORT.md"
     write_bytes_atomic(path, ("\n".join(lines) + "\n").encode())
     claims = _claim_rows(chapter, profile, artefacts)

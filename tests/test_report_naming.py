@@ -37,3 +37,15 @@ def test_every_figure_is_shown_once(report):
     shown = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report.read_text())
     twice = sorted({f for f in shown if shown.count(f) > 1})
     assert not twice, f"shown more than once: {twice}"
+
+
+@pytest.mark.parametrize("report", REPORTS, ids=[f"{p.parent.parent.name}/{p.parent.name}" for p in REPORTS])
+def test_every_report_opens_with_its_answers(report):
+    """The budget line and the verdict table come first; commits and machines are at the foot (and in
+    provenance.json beside the report)."""
+    lines = report.read_text().splitlines()
+    assert lines[2].startswith("**Profile: `"), lines[2]
+    assert not [ln for ln in lines[:40] if re.search(r"\b[0-9a-f]{40}\b", ln)], "a commit hash in the first 40 lines"
+    head = "\n".join(lines[:60])
+    assert "| id | claim | verdict | effect [95 % CI] | n |" in head or "No claim of the thesis is tested" in head
+    assert "## Provenance" in lines and (report.parent / "provenance.json").exists()

@@ -23,6 +23,8 @@ from reproductions.ch3 import (
     tab_3_3,
 )
 
+HEADLINE = "Fig 3.4"  # drawn under the report's Answers: the learning curves behind most claims
+
 NOTES = """
 - **Profiles.** `smoke` checks the pipeline (hundreds of steps); `quick` is a reduced budget sized for
   two hours on 2 cores; `full` is the thesis's protocol (1M steps, 5 seeds, evaluation every 1000 steps).

@@ -9,6 +9,8 @@ from harness import plotting
 from harness.report import Artefact, ReportContext, computed_once, drawn_by
 from reproductions.ch4 import env_speed, fig_2_1_4_1_4_2, fig_4_3_4_4, narrowness, search, smoothness, termination
 
+HEADLINE = "Fig 4.3"  # drawn under the report's Answers: PPO-IK against PPO over wall-clock time
+
 NOTES = """
 - **What is reduced or missing.** (1) The thesis gives no numbers for chapter 4: Figures 4.3 and 4.4 are graphs
   taken from its reference [93] (a master's thesis not available here), so every "thesis" entry above is the

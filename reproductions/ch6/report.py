@@ -19,6 +19,8 @@ from reproductions.ch6 import (
 IDS = ("Tab 6.1", "Tab 6.2", "Tab 6.3", "Tab 6.4", "Tab 6.5", "Tab 6.6", "Tab 6.7", "Tab 6.8", "Tab 6.9", "Tab 6.10",
        "Fig 6.1", "Fig 6.2", "Fig 6.3", "Fig 6.4")
 
+HEADLINE = "Fig 6.4"  # drawn under the report's Answers: NL against LL over 30 refinement iterations
+
 BASE_NOTES = """
 - **Profiles.** `smoke` checks the pipeline (a few hundred images, one to three iterations); `quick`
   uses class-stratified subsets of 2,000 training and 1,000 validation images per problem (the thesis:
