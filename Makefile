@@ -7,6 +7,8 @@ PROFILE ?= quick
 EXECUTOR ?= local
 WORKERS ?=
 RESULTS ?= results
+# where reproduce-chN trains (not committed): a fresh reproduction, compared with RESULTS' records
+RUNS ?= runs
 ARGS ?=
 # pytest-xdist processes for `make test` (0: one process); the Ray tests share one of them
 TEST_WORKERS ?= 2
@@ -19,17 +21,13 @@ WORKERS_FLAG := $(if $(WORKERS),--workers $(WORKERS),)
 help: ## this list
 	@grep -E '^[a-zA-Z0-9_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  %-16s %s\n", $$1, $$2}'
 	@echo ""
-	@echo "  variables: PROFILE=smoke|quick|medium|full (default quick)  EXECUTOR=local|ray  WORKERS=N  RESULTS=dir"
+	@echo "  variables: PROFILE=smoke|quick|medium|full (default quick)  EXECUTOR=local|ray  WORKERS=N"
+	@echo "             RESULTS=dir (the committed records; default results)  RUNS=dir (reproduce-chN's own; default runs)"
 	@echo "             AZIZ_DATA_DIR (data sets; default ../shared/data)"
 	@echo ""
-	@echo "  profiles (what each costs on a 2-core machine; README's table has every chapter's; a sweep's own cost"
-	@echo "  and what is left of it: python -m harness run chN --profile P --dry-run):"
-	@echo "    smoke   the pipeline end to end in minutes (CI); numbers say nothing"
-	@echo "    quick   reduced budgets, about 2 h a chapter on 2 cores, labelled as reduced"
-	@echo "    medium  one claim decided here, in the background over several sessions: ch3 Hopper C-DSAC vs SAC,"
-	@echo "            10 jobs x 300k steps, about 10.5 CPU-hours; ch4 the searches and PPO-IK's claim arm,"
-	@echo "            179 jobs, about 27 CPU-hours"
-	@echo "    full    the thesis's budgets (ch3 about 424 CPU-days): a Ray cluster (EXECUTOR=ray)"
+	@echo "  profiles: smoke (the pipeline in minutes, CI; numbers say nothing), quick (reduced budgets, about 2 h a"
+	@echo "  chapter on 2 cores), medium (one claim decided here, over several sessions), full (the thesis's budgets, a"
+	@echo "  Ray cluster). Jobs and CPU-hours of any of them: python -m harness run chN --profile P --dry-run"
 
 # Debian packages: libosmesa6 for MuJoCo's offscreen renders (Figure 3.3) and dataset-fashion-mnist
 # (chapters 6-7, IDX files in /usr/share/datasets/fashion-mnist). Installed when missing and we are
@@ -68,17 +66,25 @@ smoke: setup ## every chapter that exists, at the smoke budget
 		$(PYTHON) -m harness run $$ch --profile smoke --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RESULTS) || exit $$?; \
 	done
 
-reproduce-ch3: setup ## chapter 3 at PROFILE (default quick): runs what is missing, then writes the report
-	$(PYTHON) -m harness run ch3 --profile $(PROFILE) --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RESULTS) $(ARGS)
+# reproduce-chN trains into RUNS (default runs/, not committed; resumed there), then compares its verdicts
+# with the committed reference records of the same profile (RESULTS)
+define reproduce
+	@$(PYTHON) -m harness.compare $(1) --profile $(PROFILE) --reference $(RESULTS) --plan
+	$(PYTHON) -m harness run $(1) --profile $(PROFILE) --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RUNS) $(ARGS)
+	@$(PYTHON) -m harness.compare $(1) --profile $(PROFILE) --results $(RUNS) --reference $(RESULTS)
+endef
+
+reproduce-ch3: setup ## chapter 3 at PROFILE (default quick) into RUNS (default runs/), then its verdicts beside the committed ones
+	$(call reproduce,ch3)
 
 reproduce-ch4: setup ## chapter 4 at PROFILE (default quick), as reproduce-ch3
-	$(PYTHON) -m harness run ch4 --profile $(PROFILE) --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RESULTS) $(ARGS)
+	$(call reproduce,ch4)
 
 reproduce-ch6: setup ## chapter 6 at PROFILE (default quick), as reproduce-ch3 (data from AZIZ_DATA_DIR)
-	$(PYTHON) -m harness run ch6 --profile $(PROFILE) --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RESULTS) $(ARGS)
+	$(call reproduce,ch6)
 
 reproduce-ch7: setup ## chapter 7 at PROFILE (default quick), as reproduce-ch3 (data from AZIZ_DATA_DIR)
-	$(PYTHON) -m harness run ch7 --profile $(PROFILE) --executor $(EXECUTOR) $(WORKERS_FLAG) --results $(RESULTS) $(ARGS)
+	$(call reproduce,ch7)
 
 figures: setup ## redraw every chapter's figures, tables and REPORT.md from the records present (no training), then results/CLAIMS.md
 	@for p in smoke quick medium full; do for ch in $$($(PYTHON) -c "from harness.config import chapters; print(' '.join(c for c in chapters() if c.startswith('ch')))"); do \
