@@ -344,10 +344,12 @@ experiments:
       # episodes; every 5000 rather than every 1000 keeps the sweep inside 12 CPU-hours: at the measured
       # ~85-95 steps/s a run is about 1 h of training plus about 5 min of evaluation). The best model is
       # re-evaluated over 100 episodes (Table 3.3).
+      # Humanoid-v4 beside it (issue 36), on the same protocol: the thesis's headline ("C-DSAC clearly
+      # outperforms SAC" on Humanoid, about 5730 at 1M steps, line 2194) judged by its lead at 300k steps.
       medium:
         seeds: 5
         algorithms: [cdsac, sac]
-        envs: [Hopper-v4]
+        envs: [Hopper-v4, Humanoid-v4]
         total_timesteps: 300000
         eval_freq: 5000
         n_eval_episodes: 10
