@@ -5,6 +5,8 @@ from __future__ import annotations
 import copy
 import importlib
 import inspect
+import math
+import re
 from collections.abc import Callable
 from typing import Any
 
@@ -36,7 +38,34 @@ def _positive_int(v: Any) -> bool:
 
 
 def _number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    """A finite int or float (not a boolean, not NaN or an infinity)."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _integer(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _ent_coef(v: Any) -> bool:
+    # SB3: a fixed coefficient >= 0, "auto" (learned, starting at 1) or "auto_<initial value > 0>"
+    if isinstance(v, str):
+        if v == "auto":
+            return True
+        if v.startswith("auto_"):
+            try:
+                return math.isfinite(float(v[5:])) and float(v[5:]) > 0
+            except ValueError:
+                return False
+        return False
+    return _number(v) and v >= 0
+
+
+def _net_arch(v: Any) -> bool:
+    # SB3: a list of layer sizes, or {pi: [...], vf: [...]} / {pi: [...], qf: [...]}
+    def sizes(x):
+        return isinstance(x, list) and all(_positive_int(n) for n in x)
+
+    return sizes(v) or (isinstance(v, dict) and bool(v) and set(v) <= {"pi", "vf", "qf"} and all(sizes(x) for x in v.values()))
 
 
 def _train_freq(v: Any) -> bool:
@@ -61,7 +90,17 @@ SHARED_VALUES: dict[str, tuple[Callable[[Any], bool], str]] = {
     "learning_starts": (lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 0, "an integer >= 0"),
     "gradient_steps": (lambda v: _positive_int(v) or v == -1, "a positive integer, or -1 (as many as env steps)"),
     "train_freq": (_train_freq, "a positive integer or [n, step|episode]"),
+    "ent_coef": (_ent_coef, "a number >= 0, 'auto' or 'auto_<initial value>'"),
+    "target_entropy": (lambda v: v == "auto" or _number(v), "a number or 'auto'"),
 }
+# The same for a policy's arguments (``policy_kwargs``).
+POLICY_VALUES: dict[str, tuple[Callable[[Any], bool], str]] = {
+    "net_arch": (_net_arch, "a list of positive layer sizes, or {pi: [...], vf: [...]} / {pi: [...], qf: [...]}"),
+    "n_critics": (_positive_int, "a positive integer"),
+    "n_quantiles": (_positive_int, "a positive integer"),
+}
+# Arguments the algorithm gives its policy itself: a policy_kwargs entry may not set them.
+POLICY_RESERVED = {"observation_space", "action_space", "lr_schedule", "use_sde"}
 
 
 def known_algorithms() -> list[str]:
@@ -77,16 +116,77 @@ def import_object(path: str) -> Any:
     return getattr(importlib.import_module(module), attr)
 
 
+def constructor_signature(cls: type) -> tuple[dict[str, inspect.Parameter], bool]:
+    """The keyword arguments of ``cls``'s constructor (a class, or a function that makes the object),
+    following ``**kwargs`` up the class hierarchy, the nearest definition of each first; and whether
+    the chain ends in a ``**kwargs`` that takes anything."""
+    params: dict[str, inspect.Parameter] = {}
+    chain = [k for k in inspect.getmro(cls) if "__init__" in vars(k) and k is not object] if isinstance(cls, type) else [cls]
+    for klass in chain:
+        sig = inspect.signature(klass.__init__ if isinstance(cls, type) else klass)
+        for n, p in sig.parameters.items():
+            if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD) and n != "self":
+                params.setdefault(n, p)
+        if not any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values()):
+            return params, False
+    return params, True
+
+
 def constructor_params(cls: type) -> set[str]:
     """Keyword arguments of ``cls``'s constructor, following ``**kwargs`` up the class hierarchy."""
-    params: set[str] = set()
-    for klass in inspect.getmro(cls):
-        if "__init__" in vars(klass):
-            sig = inspect.signature(klass.__init__)
-            params |= {n for n, p in sig.parameters.items() if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
-            if not any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values()):
-                break
-    return params - {"self"}
+    return set(constructor_signature(cls)[0])
+
+
+def value_rule(param: inspect.Parameter) -> tuple[Callable[[Any], bool], str] | None:
+    """What a YAML value of an argument must be, from its default: a boolean for a boolean default, a
+    (finite) number for a number, an integer where the annotation says ``int``; ``None`` when the
+    default says nothing (none, ``None``, a string or an object)."""
+    d = param.default
+    if d is None and _numeric_annotation(param.annotation):
+        return (lambda v: v is None or _number(v)), "a finite number or null"
+    if d is inspect.Parameter.empty or d is None:
+        return None
+    if isinstance(d, bool):
+        return (lambda v: isinstance(v, bool)), "true or false"
+    if isinstance(d, int) and param.annotation in (int, "int"):
+        return (lambda v: _integer(v) and math.isfinite(v)), "an integer"
+    if isinstance(d, (int, float)):
+        return _number, "a finite number"
+    return None
+
+
+def _numeric_annotation(annotation: Any) -> bool:
+    """An annotation that admits numbers (and None) only: ``float | None``, ``Optional[int]``, ..."""
+    if annotation is inspect.Parameter.empty:
+        return False
+    names = set(re.findall(r"[A-Za-z_]+", str(annotation))) - {"typing", "Optional", "Union", "None", "NoneType", "class"}
+    return bool(names) and names <= {"float", "int"}
+
+
+def non_finite(value: Any, path: str) -> str | None:
+    """The path of a NaN or infinite number inside ``value`` (mappings and lists searched), or ``None``."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return path
+    if isinstance(value, dict):
+        items = value.items()
+    elif isinstance(value, (list, tuple)):
+        items = enumerate(value)
+    else:
+        return None
+    for k, v in items:
+        found = non_finite(v, f"{path}.{k}" if isinstance(value, dict) else f"{path}[{k}]")
+        if found is not None:
+            return found
+    return None
+
+
+def check_arguments(values: dict[str, Any], params: dict[str, inspect.Parameter],
+                    rules: dict[str, tuple[Callable[[Any], bool], str]], where: str, prefix: str = "") -> None:
+    """Each value against its own rule in ``rules``, else the rule its default gives (:func:`value_rule`)."""
+    for key, v in values.items():
+        rule = rules.get(key) or (value_rule(params[key]) if key in params else None)
+        if rule is not None and not rule[0](v):
+            raise ConfigError(f"{where}: {prefix}{key} must be {rule[1]}, got {v!r}")
 
 
 def algorithm_class(name: str) -> type:
@@ -102,28 +202,63 @@ def is_off_policy(name: str) -> bool:
     return issubclass(algorithm_class(name), OffPolicyAlgorithm)
 
 
-def check_hyperparams(algo: str, hyperparams: dict[str, Any], where: str) -> None:
-    """Raise if a hyperparameter is not an argument of the algorithm's constructor, or if a value
-    of :data:`SHARED_VALUES` is out of its range."""
+def policy_class(algo: str, policy: str) -> type:
+    """The policy class ``policy`` (an alias such as ``MlpPolicy``) names for ``algo``."""
+    cls = algorithm_class(algo)
+    aliases = getattr(cls, "policy_aliases", {}) or {}
+    if policy not in aliases:
+        raise unknown(f"policy of {algo}:", policy, list(aliases))
+    return aliases[policy]
+
+
+def check_hyperparams(algo: str, hyperparams: dict[str, Any], where: str, policy: str = "MlpPolicy") -> None:
+    """Raise unless every hyperparameter is an argument of the algorithm's constructor with a value
+    it takes: a value of :data:`SHARED_VALUES` in its range, any other by its default's type
+    (:func:`value_rule`), no NaN or infinity anywhere; ``policy_kwargs`` likewise against the policy
+    class's constructor (:data:`POLICY_VALUES`), ``action_noise`` a known type with a positive sigma."""
     if not isinstance(hyperparams, dict):
         raise ConfigError(f"{where}: hyperparams must be a mapping, got {type(hyperparams).__name__}")
     try:
-        accepted = constructor_params(algorithm_class(algo))
+        params, _ = constructor_signature(algorithm_class(algo))
+        policy_cls = policy_class(algo, policy)
     except ImportError as exc:  # the class's package is missing: report, don't guess
         raise ConfigError(f"{where}: cannot import algorithm {algo!r} ({exc})") from None
-    accepted = accepted - RESERVED
+    accepted = set(params) - RESERVED
     for key in hyperparams:
         if key not in accepted:
             raise unknown(f"hyperparameter of {algo} in {where}:", key, sorted(accepted))
-        if key in SHARED_VALUES and not SHARED_VALUES[key][0](hyperparams[key]):
-            raise ConfigError(f"{where}: {key} must be {SHARED_VALUES[key][1]}, got {hyperparams[key]!r}")
+    bad = non_finite(hyperparams, "hyperparams")
+    if bad is not None:
+        raise ConfigError(f"{where}: {bad[len('hyperparams.'):]} must be a finite number, got {_at(hyperparams, bad)!r}")
+    check_arguments({k: v for k, v in hyperparams.items() if k not in ("policy_kwargs", "action_noise")}, params,
+                    SHARED_VALUES, where)
     noise = hyperparams.get("action_noise")
     if noise is not None:
-        if not isinstance(noise, dict) or set(noise) - {"type", "sigma"} or noise.get("type") not in NOISE_TYPES:
-            raise ConfigError(f"{where}: action_noise must be {{type: normal|ornstein-uhlenbeck, sigma: float}}, got {noise!r}")
-    act = (hyperparams.get("policy_kwargs") or {}).get("activation_fn")
+        if (not isinstance(noise, dict) or set(noise) - {"type", "sigma"} or noise.get("type") not in NOISE_TYPES
+                or not (_number(noise.get("sigma")) and noise["sigma"] > 0)):
+            raise ConfigError(f"{where}: action_noise must be {{type: normal|ornstein-uhlenbeck, sigma: a number > 0}}, got {noise!r}")
+    policy_kwargs = hyperparams.get("policy_kwargs")
+    if policy_kwargs is None:
+        return
+    if not isinstance(policy_kwargs, dict):
+        raise ConfigError(f"{where}: policy_kwargs must be a mapping, got {policy_kwargs!r}")
+    pparams, _ = constructor_signature(policy_cls)
+    paccepted = set(pparams) - POLICY_RESERVED
+    for key in policy_kwargs:
+        if key not in paccepted:
+            raise unknown(f"policy_kwargs key of {policy_cls.__name__} ({algo} {policy}) in {where}:", key, sorted(paccepted))
+    act = policy_kwargs.get("activation_fn")
     if act is not None and act not in ACTIVATIONS:
         raise unknown(f"activation_fn in {where}:", act, list(ACTIVATIONS))
+    check_arguments({k: v for k, v in policy_kwargs.items() if k != "activation_fn"}, pparams, POLICY_VALUES, where,
+                    prefix="policy_kwargs.")
+
+
+def _at(value: Any, path: str) -> Any:
+    """The value at a path of :func:`non_finite` (``hyperparams.a.b[0]``)."""
+    for part in re.findall(r"\.([^.\[]+)|\[(\d+)\]", path[len("hyperparams"):]):
+        value = value[part[0]] if part[0] else value[int(part[1])]
+    return value
 
 
 def build_kwargs(hyperparams: dict[str, Any], action_dim: int) -> dict[str, Any]:

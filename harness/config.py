@@ -29,9 +29,12 @@ ones; nothing falls back to a silent default.
 
 from __future__ import annotations
 
+import ast
 import copy
 import dataclasses
 import hashlib
+import importlib.util
+import inspect
 import json
 import os
 from dataclasses import dataclass, field
@@ -40,7 +43,14 @@ from typing import Any
 
 import yaml
 
-from harness.algorithms import check_hyperparams, import_object, known_algorithms
+from harness.algorithms import (
+    check_arguments,
+    check_hyperparams,
+    constructor_signature,
+    import_object,
+    known_algorithms,
+    non_finite,
+)
 from harness.errors import ConfigError, unknown
 from harness.search import expand_searches
 
@@ -232,6 +242,9 @@ def load_chapter(chapter: str, path: Path | None = None) -> dict[str, Any]:
         raise ConfigError(f"malformed config {str(path)!r}: top level must be a mapping")
     expand_searches(cfg, source=str(path))
     validate_chapter(cfg, source=str(path))
+    if cfg["chapter"] != chapter and Path(path).parent.name == chapter:
+        raise ConfigError(f"{path}: chapter: {cfg['chapter']!r} is not its folder's name {chapter!r} (records and the "
+                          f"report are found by the folder's name; make them the same)")
     return cfg
 
 
@@ -242,7 +255,10 @@ def validate_chapter(cfg: dict[str, Any], source: str = "config") -> None:
             raise ConfigError(f"{source}: missing required key {req!r}")
     algos = cfg.get("algorithms") or {}
     envs = cfg.get("envs") or {}
-    _check_keys(f"{source}: algorithms", algos, set(algos))
+    for key, value in (("algorithms", algos), ("envs", envs), ("experiments", cfg["experiments"])):
+        _check_keys(f"{source}: {key}", value, set(value) if isinstance(value, dict) else set())
+    if not isinstance(cfg["chapter"], str) or not cfg["chapter"]:
+        raise ConfigError(f"{source}: chapter must be the chapter's name (its folder's), got {cfg['chapter']!r}")
     for name, spec in algos.items():
         _check_keys(f"algorithm {name!r}", spec, ALGORITHM_KEYS)
         if "entry" in spec:  # a task method: one Python function per job
@@ -252,7 +268,10 @@ def validate_chapter(cfg: dict[str, Any], source: str = "config") -> None:
             raise ConfigError(f"algorithm {name!r}: missing required key 'algo' (one of: {', '.join(known_algorithms())}) or 'entry'")
         if spec["algo"] not in known_algorithms():
             raise unknown(f"algo of {name!r}:", spec["algo"], known_algorithms())
-        check_hyperparams(spec["algo"], spec.get("hyperparams") or {}, where=f"algorithm {name!r}")
+        policy = spec.get("policy", "MlpPolicy")
+        if not isinstance(policy, str):
+            raise ConfigError(f"algorithm {name!r}: policy must be a policy name such as 'MlpPolicy', got {policy!r}")
+        check_hyperparams(spec["algo"], spec.get("hyperparams") or {}, where=f"algorithm {name!r}", policy=policy)
         if not isinstance(spec.get("env_kwargs") or {}, dict):
             raise ConfigError(f"algorithm {name!r}: env_kwargs must be a mapping (merged into its envs' kwargs), "
                               f"got {spec['env_kwargs']!r}")
@@ -260,7 +279,7 @@ def validate_chapter(cfg: dict[str, Any], source: str = "config") -> None:
         for env_id, hp in (spec.get("env_hyperparams") or {}).items():
             if env_id not in envs:
                 raise unknown(f"env in env_hyperparams of {name!r}:", env_id, list(envs))
-            check_hyperparams(spec["algo"], hp or {}, where=f"algorithm {name!r} on {env_id}")
+            check_hyperparams(spec["algo"], hp or {}, where=f"algorithm {name!r} on {env_id}", policy=policy)
     for env_id, spec in envs.items():
         _check_keys(f"env {env_id!r}", spec or {}, ENV_KEYS)
     for exp_name, exp in cfg["experiments"].items():
@@ -277,6 +296,10 @@ def validate_chapter(cfg: dict[str, Any], source: str = "config") -> None:
         for e in exp.get("envs", []):
             if e not in envs:
                 raise unknown(f"env in experiment {exp_name!r}:", e, list(envs))
+        if kind == "rl":
+            for a in exp.get("algorithms", []):
+                for e in exp.get("envs", []):
+                    check_env_kwargs(e, envs[e] or {}, algos[a], where=f"experiment {exp_name!r}, algorithm {a!r} on {e}")
         profiles = exp.get("profiles") or {}
         for p, budget in profiles.items():
             if p not in PROFILES:
@@ -322,15 +345,117 @@ def _validate_rl_profile(where: str, budget: dict[str, Any], exp: dict[str, Any]
     for name, hp in (budget.get("hyperparams") or {}).items():
         if name not in exp.get("algorithms", []):
             raise unknown(f"algorithm in hyperparams of profile {where}:", name, exp.get("algorithms", []))
-        check_hyperparams(algos[name]["algo"], hp or {}, where=f"profile {where}, algorithm {name!r}")
+        check_hyperparams(algos[name]["algo"], hp or {}, where=f"profile {where}, algorithm {name!r}",
+                          policy=algos[name].get("policy", "MlpPolicy"))
+
+
+MAX_SEED = 2**32 - 1  # NumPy's and gymnasium's seeds are 32-bit
 
 
 def _check_seeds(where: str, seeds: Any) -> None:
     if isinstance(seeds, bool) or not (
-        (isinstance(seeds, int) and seeds > 0)
-        or (isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds))
+        (isinstance(seeds, int) and 0 < seeds <= MAX_SEED + 1)
+        or (isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool) for s in seeds))
     ):
-        raise ConfigError(f"profile {where}: seeds must be a positive count or a non-empty list of non-negative integers, got {seeds!r}")
+        raise ConfigError(f"profile {where}: seeds must be a positive count or a non-empty list of integers in 0..{MAX_SEED}, "
+                          f"got {seeds!r}")
+    if isinstance(seeds, list):
+        for s in seeds:
+            if not 0 <= s <= MAX_SEED:
+                raise ConfigError(f"profile {where}: seed {s} is outside 0..{MAX_SEED} (2**32 - 1)")
+        dupes = sorted({s for s in seeds if seeds.count(s) > 1})
+        if dupes:
+            raise ConfigError(f"profile {where}: seeds must differ from each other; {', '.join(map(str, dupes))} "
+                              f"listed more than once in {seeds!r}")
+
+
+# What gymnasium.make takes itself, beside the env constructor's arguments.
+MAKE_KWARGS = {"render_mode", "disable_env_checker", "autoreset"}
+_ENV_PARAMS: dict[tuple[str, str | None], tuple[dict[str, Any], bool] | None] = {}
+
+
+def _env_params(env_id: str, entry_point: str | None) -> tuple[dict[str, Any], bool] | None:
+    """The constructor arguments of the env ``env_id`` makes (see
+    :func:`harness.algorithms.constructor_signature`), or ``None`` when its class cannot be found
+    without making it."""
+    key = (env_id, entry_point)
+    if key not in _ENV_PARAMS:
+        import gymnasium as gym
+
+        import envs  # noqa: F401  registers the project's own environments
+
+        ep = entry_point or (gym.registry[env_id].entry_point if env_id in gym.registry else None)
+        try:
+            if isinstance(ep, str) and ep.split(":")[0].split(".")[0] in SOURCE_READ_PACKAGES:
+                _ENV_PARAMS[key] = _signature_from_source(ep)
+            else:
+                target = import_object(ep) if isinstance(ep, str) else ep
+                _ENV_PARAMS[key] = constructor_signature(target) if callable(target) else None
+        except (ImportError, AttributeError, ValueError, TypeError, OSError, SyntaxError):
+            _ENV_PARAMS[key] = None
+    return _ENV_PARAMS[key]
+
+
+# Packages whose env classes are read from their source instead of imported: the project's own, whose
+# Panda envs import PyBullet (seconds, and a banner on the terminal) on import.
+SOURCE_READ_PACKAGES = ("envs", "tests")
+
+
+def _signature_from_source(entry_point: str) -> tuple[dict[str, inspect.Parameter], bool] | None:
+    """:func:`harness.algorithms.constructor_signature` of ``module:Class`` read from the module's
+    source, without importing it: the ``__init__`` arguments of the class and, through ``**kwargs``,
+    of its bases in the same module. Defaults that are not literals say nothing (no rule); a base
+    outside the module leaves the signature open-ended."""
+    module, _, name = entry_point.partition(":")
+    spec = importlib.util.find_spec(module)
+    if spec is None or not spec.origin:
+        return None
+    tree = ast.parse(Path(spec.origin).read_text())
+    classes = {n.name: n for n in tree.body if isinstance(n, ast.ClassDef)}
+    if name not in classes:
+        return None
+    params: dict[str, inspect.Parameter] = {}
+    while name in classes:
+        node = classes[name]
+        init = next((f for f in node.body if isinstance(f, ast.FunctionDef) and f.name == "__init__"), None)
+        bases = [b.id for b in node.bases if isinstance(b, ast.Name)]
+        if init is not None:
+            a = init.args
+            positional = a.posonlyargs + a.args
+            defaults = [None] * (len(positional) - len(a.defaults)) + list(a.defaults)
+            for arg, default in [*zip(positional, defaults), *zip(a.kwonlyargs, a.kw_defaults)]:
+                if arg.arg == "self" or arg.arg in params:
+                    continue
+                try:
+                    value = ast.literal_eval(default) if default is not None else inspect.Parameter.empty
+                except ValueError:
+                    value = inspect.Parameter.empty
+                annotation = ast.unparse(arg.annotation) if arg.annotation is not None else inspect.Parameter.empty
+                params[arg.arg] = inspect.Parameter(arg.arg, inspect.Parameter.KEYWORD_ONLY, default=value, annotation=annotation)
+            if a.kwarg is None:
+                return params, False
+        name = bases[0] if bases else ""
+    return params, True
+
+
+def check_env_kwargs(env_id: str, env_spec: dict[str, Any], algo_spec: dict[str, Any], where: str) -> None:
+    """The kwargs an RL job gives ``gymnasium.make`` (the env's ``kwargs`` with the algorithm's
+    ``env_kwargs`` merged in): every key an argument of the env's constructor, no NaN or infinity."""
+    kwargs = merge_kwargs(env_spec.get("kwargs") or {}, algo_spec.get("env_kwargs") or {})
+    bad = non_finite(kwargs, "env_kwargs")
+    if bad is not None:
+        raise ConfigError(f"{where}: {bad} must be a finite number")
+    found = _env_params(env_id, env_spec.get("entry_point"))
+    if found is None:
+        return
+    params, open_ended = found
+    if open_ended:
+        return
+    accepted = sorted(set(params) | MAKE_KWARGS)
+    for key in kwargs:
+        if key not in accepted:
+            raise unknown(f"env kwarg of {env_id} in {where}:", key, accepted)
+    check_arguments(kwargs, params, {}, where, prefix="env_kwargs.")
 
 
 def _check_task_params(spec: dict[str, Any], params: dict[str, Any], where: str) -> None:

@@ -176,7 +176,8 @@ def expand_searches(cfg: dict[str, Any], source: str = "config") -> dict[str, An
     def expand(names_list):
         return [t for a in names_list for t in names.get(a, [a])]
 
-    for exp in (cfg.get("experiments") or {}).values():
+    experiments = cfg.get("experiments") or {}
+    for exp in experiments.values() if isinstance(experiments, dict) else []:  # not a mapping: validate_chapter says so
         if not isinstance(exp, dict):
             continue
         if isinstance(exp.get("algorithms"), list):

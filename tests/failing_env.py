@@ -30,3 +30,12 @@ class NaNRewardPendulum(PendulumEnv):
         self._steps += 1
         obs, reward, terminated, truncated, info = super().step(action)
         return obs, float("nan") if self._steps >= self.NAN_FROM else reward, terminated, truncated, info
+
+
+class ShapedPendulum(PendulumEnv):
+    """Pendulum that takes a ``shaped`` mapping of reward weights (and ignores it): an env with nested
+    kwargs for the config tests, as the Panda envs have."""
+
+    def __init__(self, shaped: dict | None = None, **kwargs):
+        super().__init__(**kwargs)
+        self.shaped = dict(shaped or {})

@@ -223,3 +223,67 @@ def test_the_report_lists_incomplete_records(tmp_path):
     report = (tmp_path / "smoke" / "tch" / "REPORT.md").read_text()
     assert "| task | 3 | 1 | 0 |" in report
     assert "**Incomplete records**" in report and f"- task {jobs[0].algorithm} digits-1v7 seed {jobs[0].seed} (" in report
+
+
+def _chapter(tmp_path, monkeypatch, name="bad", sac=None, envs="{Pendulum-v1: {}}", env_kwargs=None, seeds="1",
+             experiments=None, algo="sac", chapter=None):
+    """A one-experiment chapter ``name`` on AZIZ_CHAPTERS: one algorithm (``sac``: its hyperparams) on Pendulum."""
+    d = tmp_path / "chapters" / name
+    d.mkdir(parents=True)
+    spec = f"{{algo: {algo}, hyperparams: {sac or '{}'}" + (f", env_kwargs: {env_kwargs}" if env_kwargs else "") + "}"
+    exps = experiments or ("\n  e: {algorithms: [a], envs: [Pendulum-v1], profiles: {smoke: {seeds: " + seeds
+                           + ", total_timesteps: 10, eval_freq: 5, n_eval_episodes: 1, checkpoint_freq: 10}}}")
+    (d / "config.yaml").write_text(f"chapter: {chapter or name}\nenvs: {envs}\nalgorithms: {{a: {spec}}}\nexperiments:{exps}\n")
+    monkeypatch.setenv("AZIZ_CHAPTERS", f"{ROOT / 'tests' / 'chapters'}:{tmp_path / 'chapters'}")
+    return name
+
+
+# Values that passed --dry-run and failed in training, and config shapes that gave a traceback or
+# trained every job before failing: each is exit 2 from --dry-run with one line that names it.
+BAD_VALUES = [
+    ({"sac": "{learning_rate: .inf}"}, "algorithm 'a': learning_rate must be a finite number, got inf"),
+    ({"sac": "{gamma: .nan}"}, "algorithm 'a': gamma must be a finite number, got nan"),
+    ({"sac": "{policy_kwargs: {net_arch: [64, 64], n_critic: 3}}"},
+     "unknown policy_kwargs key of SACPolicy (sac MlpPolicy) in algorithm 'a': 'n_critic' (accepted: "),
+    ({"sac": "{policy_kwargs: {net_arch: [64, -64]}}"},
+     "algorithm 'a': policy_kwargs.net_arch must be a list of positive layer sizes, or {pi: [...], vf: [...]} / "
+     "{pi: [...], qf: [...]}, got [64, -64]"),
+    ({"sac": "{policy_kwargs: {n_critics: two}}"}, "algorithm 'a': policy_kwargs.n_critics must be a positive integer, got 'two'"),
+    ({"sac": "{ent_coef: lots}"}, "algorithm 'a': ent_coef must be a number >= 0, 'auto' or 'auto_<initial value>', got 'lots'"),
+    ({"sac": "{ent_coef: auto_x}"}, "ent_coef must be a number >= 0, 'auto' or 'auto_<initial value>', got 'auto_x'"),
+    ({"sac": "{action_noise: {type: normal, sigma: wide}}"},
+     "algorithm 'a': action_noise must be {type: normal|ornstein-uhlenbeck, sigma: a number > 0}, got {'type': 'normal', 'sigma': 'wide'}"),
+    ({"sac": "{use_sde: 1}"}, "algorithm 'a': use_sde must be true or false, got 1"),
+    ({"sac": "{target_kl: high}", "algo": "ppo"}, "algorithm 'a': target_kl must be a finite number or null, got 'high'"),
+    ({"sac": "{n_epochs: 2.5}", "algo": "ppo"}, "algorithm 'a': n_epochs must be a positive integer, got 2.5"),
+    ({"sac": "{vf_coef: ten}", "algo": "ppo"}, "algorithm 'a': vf_coef must be a finite number, got 'ten'"),
+    ({"sac": "{sigma_min: small}", "algo": "cdsac"}, "algorithm 'a': sigma_min must be a finite number, got 'small'"),
+    ({"env_kwargs": "{gravity: 9.81}"},
+     "unknown env kwarg of Pendulum-v1 in experiment 'e', algorithm 'a' on Pendulum-v1: 'gravity' (accepted: "),
+    ({"env_kwargs": "{g: heavy}"}, "experiment 'e', algorithm 'a' on Pendulum-v1: env_kwargs.g must be a finite number, got 'heavy'"),
+    ({"envs": "{Pendulum-v1: {kwargs: {g: .inf}}}"}, "env_kwargs.g must be a finite number"),
+    ({"seeds": "[0, 4294967296]"}, "profile e.smoke: seed 4294967296 is outside 0..4294967295 (2**32 - 1)"),
+    ({"seeds": "[-1]"}, "profile e.smoke: seed -1 is outside 0..4294967295"),
+    ({"seeds": "[0, 3, 0]"}, "profile e.smoke: seeds must differ from each other; 0 listed more than once in [0, 3, 0]"),
+    ({"experiments": " [e1, e2]"}, "must be a mapping, got list"),
+    ({"envs": "[Pendulum-v1]"}, "envs must be a mapping, got list"),
+    ({"chapter": "ch3x"}, "chapter: 'ch3x' is not its folder's name 'bad'"),
+]
+
+
+@pytest.mark.parametrize("case, message", BAD_VALUES, ids=[m[:40] for _, m in BAD_VALUES])
+def test_every_bad_value_is_caught_by_dry_run(tmp_path, monkeypatch, capsys, case, message):
+    name = _chapter(tmp_path, monkeypatch, **case)
+    rc = main(["run", name, "--profile", "smoke", "--dry-run", "--results", str(tmp_path / "r")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2, err
+    assert len(err.splitlines()) == 1 and err.startswith("error: ") and message in err, err
+    assert not (tmp_path / "r").exists()
+
+
+def test_the_committed_chapters_pass_the_checks():
+    """Every value of the project's own chapters is one the checks accept (they train as they are)."""
+    from harness.config import chapters, load_chapter
+
+    for chapter in chapters():
+        assert load_chapter(chapter)["chapter"] == chapter

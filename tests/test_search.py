@@ -12,7 +12,7 @@ from harness.search import draw_trials
 BASE = """
 chapter: sx
 envs:
-  Pendulum-v1: {label: Pendulum, kwargs: {g: 9.81, shaped: {a: 1.0, b: 2.0}}}
+  ShapedPendulum-v0: {label: Pendulum, entry_point: "tests.failing_env:ShapedPendulum", kwargs: {g: 9.81, shaped: {a: 1.0, b: 2.0}}}
 algorithms:
   ppo:
     algo: ppo
@@ -32,7 +32,7 @@ experiments:
   e:
     kind: rl
     algorithms: [s]
-    envs: [Pendulum-v1]
+    envs: [ShapedPendulum-v0]
     profiles:
       smoke: {seeds: [100], total_timesteps: 256, eval_freq: 128, n_eval_episodes: 1, checkpoint_freq: 128,
               hyperparams: {s: {batch_size: 16}}}
@@ -60,7 +60,7 @@ def test_a_search_expands_into_seeded_trials_within_their_space(tmp_path):
         assert cfg["algorithms"][j.algorithm]["search"]["values"]["hyperparams.learning_rate"] == hp["learning_rate"]
         values.append((hp["learning_rate"], hp["n_steps"], hp["n_epochs"], kw["shaped"]["a"]))
     assert len(set(values)) == 4 and len({j.config_hash for j in jobs}) == 4
-    assert cfg["envs"]["Pendulum-v1"]["kwargs"]["shaped"]["a"] == 1.0  # the env's own kwargs untouched
+    assert cfg["envs"]["ShapedPendulum-v0"]["kwargs"]["shaped"]["a"] == 1.0  # the env's own kwargs untouched
     # the same space gives the same trials; more trials keep the first ones
     again = config.resolve_jobs(_load(tmp_path, 6), "e", "smoke")
     assert [j.config_hash for j in again[:4]] == [j.config_hash for j in jobs] and len(again) == 6
@@ -98,7 +98,7 @@ def test_a_drawn_value_holds_on_an_env_whose_base_override_sets_the_same_key(tmp
     text = BASE.replace(
         "    hyperparams: {n_steps: 128, batch_size: 32, policy_kwargs: {net_arch: [32, 32]}}\n",
         "    hyperparams: {n_steps: 128, batch_size: 32, policy_kwargs: {net_arch: [32, 32]}}\n"
-        "    env_hyperparams: {Pendulum-v1: {n_steps: 16, gamma: 0.9}}\n",
+        "    env_hyperparams: {ShapedPendulum-v0: {n_steps: 16, gamma: 0.9}}\n",
     ).replace("              hyperparams: {s: {batch_size: 16}}}", "}")
     cfg = _load(tmp_path, trials=6, text=text)
     jobs = [j for a in cfg["experiments"]["e"]["algorithms"] for j in config.resolve_jobs(cfg, "e", "smoke") if j.algorithm == a]
@@ -119,7 +119,7 @@ experiments:
   f:
     kind: rl
     algorithms: [t]
-    envs: [Pendulum-v1]
+    envs: [ShapedPendulum-v0]
     profiles:
       smoke: {seeds: [100], total_timesteps: 256, eval_freq: 128, n_eval_episodes: 1, checkpoint_freq: 128}""")
 
