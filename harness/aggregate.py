@@ -17,17 +17,54 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from harness.records import Record, read_csv, read_json
+from harness.records import Record, read_csv, read_json, record_folders, stale_folders
 from harness.versions import recorded_probe
 
 DEFAULT_REPS = 2000
 DEFAULT_SEED = 0
 
 
+_CURRENT_CACHE: dict[tuple, frozenset[str]] = {}
+
+
+def current_job_folders(profile: str, chapter: str) -> frozenset[str] | None:
+    """``<experiment>/<folder>`` of every job the chapter's config defines at ``profile`` now, or
+    ``None`` for a chapter without a config (its records are taken as they are). Cached per config
+    file and its modification time: a report reads records many times."""
+    from harness.config import chapter_dir, chapters, load_chapter, resolve_jobs
+
+    if chapter not in chapters():
+        return None
+    path = chapter_dir(chapter) / "config.yaml"
+    st = path.stat()
+    key = (str(path), st.st_mtime_ns, st.st_size, profile)
+    if key not in _CURRENT_CACHE:
+        cfg = load_chapter(chapter)
+        names = {f"{job.experiment}/{job.name}" for exp, spec in cfg["experiments"].items()
+                 if profile in (spec.get("profiles") or {}) for job in resolve_jobs(cfg, exp, profile)}
+        _CURRENT_CACHE[key] = frozenset(names)
+    return _CURRENT_CACHE[key]
+
+
 def record_dirs(results_root: Path, profile: str, chapter: str, experiment: str | None = None) -> list[Path]:
+    """The record folders of the profile's current jobs (stale records of other configs left out,
+    see :func:`stale_record_dirs`)."""
     base = Path(results_root) / profile / chapter
-    pattern = f"{experiment}/*" if experiment else "*/*"
-    return sorted(p for p in base.glob(pattern) if p.is_dir() and ((p / "job.json").exists() or (p / "summary.json").exists()))
+    current = current_job_folders(profile, chapter)
+    dirs = record_folders(base, f"{experiment}/*" if experiment else "*/*")
+    if current is None:
+        return dirs
+    return [d for d in dirs if f"{d.parent.name}/{d.name}" in current]
+
+
+def stale_record_dirs(results_root: Path, profile: str, chapter: str, experiment: str | None = None) -> list[Path]:
+    """Record folders that are no current job's (another config's, or of a job the profile no longer
+    has): listed by status and the report, never read for a number."""
+    current = current_job_folders(profile, chapter)
+    if current is None:
+        return []
+    base = Path(results_root) / profile / chapter
+    return stale_folders(results_root, profile, chapter, {base / name for name in current}, experiment)
 
 
 def _identity(rec: Record) -> dict[str, Any]:

@@ -16,11 +16,11 @@ import sys
 from pathlib import Path
 
 from harness.algorithms import known_algorithms
-from harness.config import PROFILES, chapters, jobs_for, load_chapter
+from harness.config import PROFILES, chapters, jobs_for, load_chapter, parse_target
 from harness.errors import HarnessError, Interrupted, unknown
 from harness.estimate import estimate, human
 from harness.executors import EXECUTORS, default_workers, parse_ray_address, run_jobs
-from harness.records import Record, check_readable, check_writable
+from harness.records import Record, check_readable, check_writable, folder_hash, stale_folders, stale_line
 
 DEFAULT_RESULTS = Path(__file__).resolve().parents[1] / "results"
 RESULTS_ENV = "AZIZ_RESULTS"
@@ -96,7 +96,17 @@ def _build_report(chapter: str, profile: str, root: Path) -> Path:
     # run's start (and its bad-input errors) should not wait for.
     from harness.report import build_chapter_report
 
-    return build_chapter_report(chapter, profile, root)
+    # SIGTERM while drawing ends with a message and 143, as a sweep's does; every file the report
+    # writes is atomic, so the previous report stands where the new one was cut short.
+    previous = signal.signal(signal.SIGTERM, _raise_interrupted)
+    try:
+        return build_chapter_report(chapter, profile, root)
+    except OSError as exc:  # a full disk, a folder that went read-only: the records are fine, the report is not drawn
+        raise HarnessError(f"cannot write the {chapter} report under {str(root / profile / chapter)!r} "
+                           f"({exc.strerror or type(exc).__name__}); the records are kept: free the space and run "
+                           f"`python -m harness report {chapter} --profile {profile}`") from None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def cmd_list(args) -> int:
@@ -153,6 +163,9 @@ def cmd_run(args) -> int:
     print(f"{args.experiment} @ {args.profile}: {len(jobs)} jobs ({n_complete} complete, {len(todo)} to run)")
     print(f"estimated time: {human(wall)} on {workers} {args.executor} worker(s) ({human(cpu)} of CPU)")
     print(f"records: {root / args.profile / cfg['chapter']}")
+    stale = _stale(root, args, cfg, jobs)
+    if stale:
+        print(f"note: {stale_line(stale)}; `status` lists them")
     if args.dry_run:
         for job in jobs:
             budget = f"{job.config['total_timesteps']} steps" if job.kind == "rl" else "task"
@@ -191,7 +204,7 @@ def cmd_run(args) -> int:
 def _incomplete_note(rec: Record, job) -> str:
     """How far an incomplete job got and whether a process runs it now: its pid, its rate and the time
     left at that rate, or, when none does, what the next ``harness run`` does with it."""
-    from harness.rl import latest_checkpoint
+    from harness.rl import resume_plan
 
     progress = rec.progress() or {}
     step = int(progress.get("step") or 0)
@@ -200,9 +213,9 @@ def _incomplete_note(rec: Record, job) -> str:
     done = f"{step} % done" if task else f"step {step}/{total}" + (f" ({100 * step / total:.0f} %)" if total else "")
     pid = rec.running()
     if pid is None:
-        latest = None if task else latest_checkpoint(rec)
-        if latest is not None:
-            return f"{done}  not running: the next `harness run` resumes it from its checkpoint at step {latest[1]['step']}"
+        plan = None if task else resume_plan(rec)
+        if plan is not None and (plan.checkpoint is not None or plan.damaged):
+            return f"{done}  not running: the next `harness run` {plan.describe('it')}"
         return f"{done}  not running: the next `harness run` starts it again"
     who = f"running (pid {pid})" if pid else "running"
     if total and step >= total:
@@ -255,8 +268,21 @@ def cmd_status(args) -> int:
             if "final_eval_return" in metrics:
                 extra = f"  final {metrics['final_eval_return']:.1f}  best {metrics['best_eval_return']:.1f}"
         print(f"{state:>10}  {job.experiment:<14} {job.algorithm:<12} {job.env:<16} seed {job.seed}{extra}")
+    stale = _stale(root, args, cfg, jobs)
+    for d in stale:
+        algorithm, env, seed = (d.name.split("__") + ["?", "?", "?"])[:3]
+        print(f"{'stale':>10}  {d.parent.name:<14} {algorithm:<12} {env:<16} {seed.replace('seed', 'seed ')}  "
+              f"config {folder_hash(d) or '?'}, not counted: {d}")
     print("total: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + f" of {len(jobs)}")
+    if stale:
+        print(stale_line(stale))
     return 0
+
+
+def _stale(root: Path, args, cfg, jobs) -> list[Path]:
+    """The stale records beside the jobs asked for (the same ones the report leaves out)."""
+    _, experiment = parse_target(args.experiment)
+    return stale_folders(root, args.profile, cfg["chapter"], {job.record_dir(root) for job in jobs}, experiment)
 
 
 def cmd_report(args) -> int:
@@ -279,6 +305,8 @@ def main(argv: list[str] | None = None) -> int:
     except HarnessError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print("interrupted: complete records are kept; rerun the same command to resume", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        print(f"interrupted by {signal.Signals(signum).name}: complete records are kept; rerun the same command to "
+              "resume (a report cut short keeps its previous files)", file=sys.stderr)
+        return 128 + signum

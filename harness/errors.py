@@ -38,3 +38,6 @@ class Interrupted(KeyboardInterrupt):
         self.finished = finished or []
         self.interrupted = interrupted or []
         self.not_started = not_started or []
+
+    def __reduce__(self):  # pickled by its arguments, not by its message, like every exception that crosses processes
+        return type(self), (self.signum, self.finished, self.interrupted, self.not_started)

@@ -13,7 +13,8 @@ of each job. A worker sent SIGTERM from outside the sweep stops the same way, an
 from the checkpoint it left.
 
 ``ray``: one Ray task per job, one CPU each, retried by Ray if its worker process dies
-(``max_retries``). ``address=None`` starts a local Ray; otherwise it connects to a running
+(``max_retries``); a worker sent SIGTERM (a node shutting down, a preemption) checkpoints its job and
+exits as a killed one would, so that its job is retried from that checkpoint too. ``address=None`` starts a local Ray; otherwise it connects to a running
 cluster, ships the code as the job's ``working_dir`` and expects ``results_root`` on storage every
 node can write (a shared filesystem). The address is checked before anything starts, and a cluster
 that does not answer within :data:`RAY_CONNECT_TIMEOUT_S` is an error, not a hang.
@@ -40,7 +41,7 @@ from harness.config import CHAPTERS_ENV, Job
 from harness.errors import HarnessError, Interrupted, unknown
 from harness.progress import SweepProgress
 from harness.records import Record
-from harness.rl import STOP_HOOK_ENV, latest_checkpoint
+from harness.rl import STOP_HOOK_ENV, resume_plan
 from harness.runner import run_job
 
 EXECUTORS = ("local", "ray")
@@ -181,8 +182,7 @@ def _resume_point(job: Job, results_root: Path) -> str:
     rec = Record(job.record_dir(results_root))
     if rec.state() == "complete":
         return f"{job.label}: complete"
-    latest = latest_checkpoint(rec)
-    return f"{job.label}: " + (f"resumes from its checkpoint at step {latest[1]['step']}" if latest else "starts again (no checkpoint)")
+    return f"{job.label}: {resume_plan(rec).describe()}"
 
 
 def run_local(jobs: list[Job], results_root: Path, workers: int, data_dir: str | None = None,
@@ -330,7 +330,14 @@ def run_ray(jobs: list[Job], results_root: Path, workers: int, address: str | No
 
 def _ray_job(job: dict[str, Any], results_root: str, data_dir: str | None) -> dict[str, Any]:
     _worker_init()
-    return run_job(job, results_root, data_dir)
+    try:
+        return run_job(job, results_root, data_dir)
+    except stopping.JobStopped as exc:
+        # SIGTERM (a node shutting down, a preemption): the job checkpointed. The worker ends as a killed
+        # one would, so that Ray retries the task (max_retries) and the retry resumes from the checkpoint;
+        # a task that raised would be reported failed instead.
+        sys.stderr.flush()
+        os._exit(128 + exc.signum)
 
 
 def run_jobs(jobs: list[Job], results_root: Path, executor: str = "local", workers: int | None = None,

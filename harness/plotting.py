@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import zlib
 from pathlib import Path
 
@@ -51,9 +52,16 @@ def save(fig, stem: Path) -> list[Path]:
     fig.tight_layout()
     # no creation date in the files, so a redrawn figure with unchanged data is byte-identical
     metadata = {".png": {"Software": None}, ".pdf": {"CreationDate": None}}
-    for p in paths:
-        fig.savefig(p, bbox_inches="tight", metadata=metadata[p.suffix])
-    plt.close(fig)
+    try:
+        for p in paths:  # through a temporary file and a rename: a full disk leaves the old figure, not a 0-byte one
+            tmp = p.with_name(f".{p.name}.tmp")
+            try:
+                fig.savefig(tmp, format=p.suffix[1:], bbox_inches="tight", metadata=metadata[p.suffix])
+                os.replace(tmp, p)
+            finally:
+                tmp.unlink(missing_ok=True)
+    finally:
+        plt.close(fig)
     return paths
 
 

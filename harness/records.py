@@ -8,6 +8,13 @@ A record is checked when it is read: ``summary.json`` must parse to a mapping wi
 ``curve.csv`` must parse (UTF-8, one field per column, ending in a newline as every atomic write
 does) and, in a complete record, hold as many rows as the summary says. A record that fails is
 *corrupt* (a copy cut short, a disk error, a hand edit); :meth:`Record.check` says why.
+
+A record's folder name ends in its config hash (``<algorithm>__<env>__seed<N>__<hash>``, see
+:attr:`harness.config.Job.name`), and its ``summary.json`` and ``job.json`` carry the hash too
+(``config_hash``; the hash of their ``config`` where a file lacks the field). A file whose hash is not
+its folder's is another config's, copied or moved in: the record is corrupt, never complete. Records of
+another config in their own folders are *stale*: :func:`harness.aggregate.stale_record_dirs` lists them
+and no reader counts, plots or judges them.
 """
 
 from __future__ import annotations
@@ -41,7 +48,40 @@ LOCK = ".lock"
 SUMMARY_STATUSES = ("done", "failed")
 
 
-def _fsync_dir(path: Path) -> None:
+def folder_hash(path: Path) -> str | None:
+    """The config hash a record folder's name ends in (``<algorithm>__<env>__seed<N>__<hash>``), or
+    ``None`` for a folder not named like a job's."""
+    parts = Path(path).name.split("__")
+    if len(parts) == 4 and parts[2].startswith("seed") and parts[2][4:].isdigit() and parts[3]:
+        return parts[3]
+    return None
+
+
+def recorded_hash(meta: dict[str, Any]) -> str | None:
+    """The config hash a summary or job file says it is of: its ``config_hash``, else the hash of its
+    ``config``, else ``None``."""
+    h = meta.get("config_hash")
+    if isinstance(h, str) and h:
+        return h
+    if isinstance(meta.get("config"), dict):
+        from harness.config import config_hash  # the config module imports this one
+
+        return config_hash(meta["config"])
+    return None
+
+
+def fsync_tree(path: Path) -> None:
+    """fsync every file under ``path`` and every folder from the deepest up, so that a rename of
+    ``path`` that follows publishes files whose bytes are on disk."""
+    path = Path(path)
+    for dirpath, _dirs, files in os.walk(path, topdown=False):
+        for name in files:
+            with open(os.path.join(dirpath, name), "rb") as fh:
+                os.fsync(fh.fileno())
+        fsync_dir(Path(dirpath))
+
+
+def fsync_dir(path: Path) -> None:
     try:
         fd = os.open(path, os.O_RDONLY)
     except OSError:
@@ -54,12 +94,22 @@ def _fsync_dir(path: Path) -> None:
         os.close(fd)
 
 
+def _umask() -> int:
+    """The process's umask (read by setting it and setting it back: there is no other way to read it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def write_bytes_atomic(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` so that readers see either the old file or the whole new one."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        # mkstemp makes the file 0600; a record is read by others on a shared results folder, so it
+        # gets the mode open() would give it (0666 less the umask).
+        os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -71,7 +121,7 @@ def write_bytes_atomic(path: Path, data: bytes) -> None:
         except FileNotFoundError:
             pass
         raise
-    _fsync_dir(path.parent)
+    fsync_dir(path.parent)
 
 
 def write_json_atomic(path: Path, obj: Any) -> None:
@@ -227,10 +277,21 @@ class Record:
                 return f"{SUMMARY} has status {summary.get('status')!r} (expected one of: {', '.join(SUMMARY_STATUSES)})"
             if summary["status"] == "done" and not isinstance(summary.get("metrics"), dict):
                 return f"{SUMMARY} says done but holds no metrics mapping"
+            if summary["status"] == "done":
+                bad_metric = _bad_metric(summary["metrics"])
+                if bad_metric is not None:
+                    return f"{SUMMARY} {bad_metric}"
+            foreign = self._foreign(summary, SUMMARY)
+            if foreign is not None:
+                return foreign
         if summary is None:  # an unfinished job: its job.json names it
             job_problem = self._job_problem()
             if job_problem is not None:
                 return job_problem
+            if self.job_path.exists():
+                foreign = self._foreign(read_json(self.job_path), JOB)
+                if foreign is not None:
+                    return foreign
         try:
             rows = read_csv(self.curve_path)
         except (OSError, CorruptFile) as exc:
@@ -242,6 +303,18 @@ class Record:
             if expected is not None and len(rows) != expected:
                 return f"{CURVE} holds {len(rows)} rows where {SUMMARY} says {expected}"
         return None
+
+    @property
+    def config_hash(self) -> str | None:
+        """The config hash of this record's folder name (``None`` for a folder not named like a job's)."""
+        return folder_hash(self.path)
+
+    def _foreign(self, meta: dict[str, Any], name: str) -> str | None:
+        """Why ``meta`` (the summary or job file) is another config's than the folder's, or ``None``."""
+        mine, theirs = self.config_hash, recorded_hash(meta)
+        if mine is None or theirs is None or mine == theirs:
+            return None
+        return f"{name} is of config {theirs}, not of this folder's {mine} (copied or moved in from another record)"
 
     def summary(self) -> dict[str, Any] | None:
         """The parsed ``summary.json`` when it is a mapping, else ``None`` (missing or corrupt)."""
@@ -256,8 +329,8 @@ class Record:
         holder wrote no pid, ``None`` when no process runs it. Reads only: never creates the lock file."""
         try:
             with open(self.path / LOCK) as fh:
-                try:
-                    fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                try:  # shared, and for a moment: a job starting now waits it out (runner.acquire_lock)
+                    fcntl.flock(fh, fcntl.LOCK_SH | fcntl.LOCK_NB)
                 except BlockingIOError:
                     holder = fh.read().strip()
                     return int(holder) if holder.isdigit() else 0
@@ -303,6 +376,48 @@ class Record:
                 moved.append(target)
         shutil.rmtree(self.checkpoint_dir, ignore_errors=True)
         return moved
+
+
+# Metrics that a reader formats or compares as numbers: when a complete summary holds one, it is a
+# number (NaN included: a diverged run's return), never a string, a boolean or null.
+NUMERIC_METRICS = ("final_eval_return", "best_eval_return", "best_model_eval_mean", "total_timesteps")
+COUNT_METRICS = ("n_eval_points", "n_rows")
+
+
+def _bad_metric(metrics: dict[str, Any]) -> str | None:
+    for key in NUMERIC_METRICS + COUNT_METRICS:
+        if key not in metrics:
+            continue
+        v = metrics[key]
+        ok = isinstance(v, int) if key in COUNT_METRICS else isinstance(v, (int, float))
+        if isinstance(v, bool) or not ok:
+            what = "an integer" if key in COUNT_METRICS else "a number"
+            return f"has metric {key} = {v!r}, not {what}"
+    return None
+
+
+def record_folders(base: Path, pattern: str = "*/*") -> list[Path]:
+    """The record folders under ``base`` (``results/<profile>/<chapter>``) matching ``pattern``
+    (``<experiment>/<job>``): those that hold a ``job.json`` or a ``summary.json``."""
+    base = Path(base)
+    return sorted(p for p in base.glob(pattern) if p.is_dir() and ((p / JOB).exists() or (p / SUMMARY).exists()))
+
+
+def stale_folders(results_root: Path, profile: str, chapter: str, current: set[Path], experiment: str | None = None) -> list[Path]:
+    """Record folders of ``profile``/``chapter`` (one experiment's, or every one's) that are not in
+    ``current`` (the folders of the profile's jobs as the config defines them now): records of an
+    earlier config, or of an experiment, algorithm, env or seed the profile no longer has."""
+    base = Path(results_root) / profile / chapter
+    current = {Path(p) for p in current}
+    return [p for p in record_folders(base, f"{experiment}/*" if experiment else "*/*") if p not in current]
+
+
+def stale_line(stale: list[Path]) -> str:
+    """The one line that status, run and report print about stale records."""
+    hashes = sorted({folder_hash(p) or "?" for p in stale})
+    return (f"{len(stale)} stale record(s) of other configs (config {', '.join(hashes)}; not the profile's current jobs): "
+            "never counted, plotted or judged; keep them (nothing reads them for a number) or remove their folders "
+            "(`rm -r` each one listed) to tidy up")
 
 
 def check_writable(root: Path) -> None:

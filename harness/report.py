@@ -27,7 +27,7 @@ from typing import Any
 import yaml
 
 from harness.config import PROFILES, load_chapter
-from harness.records import Record, write_bytes_atomic
+from harness.records import Record, stale_line, write_bytes_atomic
 from harness.verdicts import Verdict
 from harness.versions import REPO_ROOT, git_commit
 
@@ -262,7 +262,7 @@ def _claim_rows(chapter: str, profile: str, artefacts: list[Artefact]) -> list[d
 
 
 def build_chapter_report(chapter: str, profile: str, results_root: Path) -> Path:
-    from harness.aggregate import load_records
+    from harness.aggregate import load_records, stale_record_dirs
 
     if profile not in PROFILES:
         from harness.errors import unknown
@@ -282,6 +282,11 @@ def build_chapter_report(chapter: str, profile: str, results_root: Path) -> Path
     lines += provenance(records, chapter, profile, Path(results_root))
 
     lines += ["## Records", ""]
+    stale = stale_record_dirs(results_root, profile, chapter)
+    if stale:
+        lines += [f"**Stale records:** {stale_line(stale)}. They are left out of every count, figure, "
+                  "table and verdict below:", ""]
+        lines += [f"- {d.parent.name} {d.name.split('__')[0]} ({ctx.rel(d)})" for d in stale] + [""]
     if records.empty:
         lines += ["No records yet: run `python -m harness run " + chapter + f" --profile {profile}`.", ""]
     else:

@@ -32,6 +32,8 @@ import shutil
 import signal
 import time
 import warnings
+import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -39,7 +41,18 @@ import numpy as np
 
 from harness import stopping
 from harness.algorithms import algorithm_class, build_kwargs, import_object
-from harness.records import Record, read_csv, read_json, write_csv_atomic, write_json_atomic
+from harness.records import (
+    BEST_MODEL,
+    CURVE,
+    CorruptFile,
+    Record,
+    fsync_dir,
+    fsync_tree,
+    read_csv,
+    read_json,
+    write_csv_atomic,
+    write_json_atomic,
+)
 from harness.seeding import EVAL_SEED_OFFSET, seed_everything
 
 CURVE_COLUMNS = ["step", "wall_time_s", "eval_return_mean", "eval_return_std", "eval_ep_len_mean"]
@@ -51,6 +64,11 @@ STOP_RELEASE = ".stop-hook.release"
 STOP_EXIT_CODE = 75
 NORMALIZE_FILE = "vecnormalize.pkl"
 BEST_NORMALIZE_FILE = "best_model_vecnormalize.pkl"
+MODEL_FILE = "model.zip"
+REPLAY_FILE = "replay_buffer.pkl"
+LATEST = "latest.json"
+DAMAGED = "damaged"  # checkpoint/damaged/: checkpoints set aside, each with its reason.txt
+KEEP_CHECKPOINTS = 2
 
 
 def make_env(env_id: str, env_kwargs: dict[str, Any], max_episode_steps: int | None = None, entry_point: str | None = None):
@@ -106,31 +124,37 @@ def summarise_episode_info(finals: list[dict[str, Any]], keys: list[str]) -> dic
     return out
 
 
-def _stop_hook_spec() -> tuple[str, int, str] | None:
+def _stop_hook_spec() -> list[tuple[str, int, str]] | None:
     spec = os.environ.get(STOP_HOOK_ENV)
     if not spec:
         return None
-    try:
-        algorithm, at, action = spec.split(":")
-        at_step = int(at)
-    except ValueError:
-        raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: expected <algorithm>:<step>:<action>") from None
-    if action not in STOP_ACTIONS:
-        raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: unknown action {action!r} (accepted: {', '.join(STOP_ACTIONS)})")
-    return algorithm, at_step, action
+    out = []
+    for one in spec.split(","):
+        try:
+            algorithm, at, action = one.split(":")
+            at_step = int(at)
+        except ValueError:
+            raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: expected <algorithm>:<step>:<action>[,...]") from None
+        if action not in STOP_ACTIONS:
+            raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: unknown action {action!r} (accepted: {', '.join(STOP_ACTIONS)})")
+        out.append((algorithm, at_step, action))
+    return out
 
 
 def stop_hook(run: RLRun, step: int, at_checkpoint: bool = True) -> None:
-    """The test hook :data:`STOP_HOOK_ENV`: ``<algorithm>:<step>:<action>`` makes that algorithm's
-    jobs (``*``: every job's) stop themselves once per record (a retry or a rerun goes on). ``exit``,
+    """The test hook :data:`STOP_HOOK_ENV`: ``<algorithm>:<step>:<action>`` (several separated by
+    commas) makes that algorithm's jobs (``*``: every job's) stop themselves once per record (a retry
+    or a rerun goes on). ``exit``,
     ``raise`` and ``hold`` act right after the first checkpoint at or past ``step``: ``exit`` ends the
     process as a kill would, ``raise`` fails the job, ``hold`` waits until the test writes
     :data:`STOP_RELEASE` into the record, the process is asked to stop, or it is killed. ``term``
     acts at the first env step at or past ``step``: the job sends itself SIGTERM, as a sweep's stop
     would. Tests interrupt a job at a known point this way instead of timing a kill from outside."""
-    spec = run.stop_spec
-    if spec is None:
-        return
+    for spec in run.stop_spec or []:
+        _stop_hook_one(run, step, at_checkpoint, spec)
+
+
+def _stop_hook_one(run: RLRun, step: int, at_checkpoint: bool, spec: tuple[str, int, str]) -> None:
     algorithm, at_step, action = spec
     if algorithm not in ("*", run.job.algorithm) or step < at_step or (action == "term") == at_checkpoint:
         return
@@ -302,8 +326,14 @@ class RLRun:
         return cols
 
     def checkpoint(self, model, step: int) -> None:
-        """Save model, replay buffer and normalisation at ``step`` (once per step) and move the periodic
-        schedule past it: a checkpoint taken on a stop request keeps the schedule of the periodic ones."""
+        """Save model, replay buffer, normalisation and the best model so far at ``step`` (once per step)
+        and move the periodic schedule past it: a checkpoint taken on a stop request keeps the schedule
+        of the periodic ones.
+
+        Durable: the files are written into a temporary folder and fsynced, the folder renamed to
+        ``step_N`` and its parent fsynced, then ``latest.json`` switched to it; a crash at any point
+        leaves the previous checkpoints whole. The newest :data:`KEEP_CHECKPOINTS` are kept, so that a
+        damaged newest one (see :func:`resume_plan`) still leaves one to resume from."""
         while self.next_checkpoint <= step:
             self.next_checkpoint += self.cfg["checkpoint_freq"]
         if self.checkpoint_step == step:
@@ -312,39 +342,177 @@ class RLRun:
         final = root / f"step_{step}"
         tmp = root / f".step_{step}.tmp"
         shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        model.save(tmp / "model.zip")
-        if self.off_policy:
-            model.save_replay_buffer(tmp / "replay_buffer.pkl")
-        if self.normalized:
-            model.get_env().save(tmp / NORMALIZE_FILE)
-        write_json_atomic(tmp / "meta.json", {
-            "step": int(step), "wall_time_s": self.wall_time(), "best_mean": float(self.best_mean),
-            "best_step": self.best_step, "n_rows": len(self.rows),
-            "next_eval": self.next_eval, "next_checkpoint": self.next_checkpoint,
-        })
-        shutil.rmtree(final, ignore_errors=True)
-        os.replace(tmp, final)
-        write_json_atomic(root / "latest.json", {"step": int(step), "dir": final.name})
-        for old in root.glob("step_*"):
-            if old != final:
-                shutil.rmtree(old, ignore_errors=True)
+        try:
+            tmp.mkdir(parents=True)
+            model.save(tmp / MODEL_FILE)
+            if self.off_policy:
+                model.save_replay_buffer(tmp / REPLAY_FILE)
+            if self.normalized:
+                model.get_env().save(tmp / NORMALIZE_FILE)
+            for name in (BEST_MODEL, BEST_NORMALIZE_FILE):  # the best model as of this step, for a resume
+                if (self.rec.path / name).exists():
+                    shutil.copyfile(self.rec.path / name, tmp / name)
+            files = {p.name: p.stat().st_size for p in sorted(tmp.iterdir())}
+            write_json_atomic(tmp / "meta.json", {
+                "step": int(step), "wall_time_s": self.wall_time(), "best_mean": float(self.best_mean),
+                "best_step": self.best_step, "n_rows": len(self.rows),
+                "next_eval": self.next_eval, "next_checkpoint": self.next_checkpoint, "files": files,
+            })
+            fsync_tree(tmp)
+            shutil.rmtree(final, ignore_errors=True)
+            os.replace(tmp, final)
+            fsync_dir(root)
+        except BaseException:  # a full disk, a kill signal's exception: leave no half-written folder
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        write_json_atomic(root / LATEST, {"step": int(step), "dir": final.name})
+        older = sorted((d for d in root.glob("step_*") if d != final and _step_of(d) is not None), key=_step_of)
+        for old in older[: max(0, len(older) - (KEEP_CHECKPOINTS - 1))]:
+            shutil.rmtree(old, ignore_errors=True)
         self.checkpoint_step = int(step)
 
-    def latest_checkpoint(self) -> tuple[Path, dict[str, Any]] | None:
-        return latest_checkpoint(self.rec)
+
+def _step_of(d: Path) -> int | None:
+    name = d.name
+    return int(name[5:]) if name.startswith("step_") and name[5:].isdigit() else None
+
+
+META_KEYS = ("step", "wall_time_s", "best_mean", "best_step", "n_rows", "next_eval", "next_checkpoint")
+
+
+def checkpoint_problem(d: Path, curve_steps: list[int] | None) -> str | None:
+    """Why checkpoint folder ``d`` cannot be resumed from, or ``None`` when it can: its ``meta.json``
+    parses with every key, each file has the size the meta says (checkpoints from before the sizes
+    were kept: the files are there), the model archive opens and holds SB3's ``data``, a pickle ends
+    in pickle's STOP opcode, and the curve (``curve_steps``: its rows' steps) holds exactly the rows
+    up to the checkpoint's step that the checkpoint had: no evaluation lost, none extra."""
+    meta_path = d / "meta.json"
+    try:
+        meta = read_json(meta_path)
+    except FileNotFoundError:
+        return "meta.json is missing"
+    except (OSError, ValueError) as exc:
+        return f"meta.json does not parse ({type(exc).__name__})"
+    if not isinstance(meta, dict) or any(k not in meta for k in META_KEYS):
+        missing = [k for k in META_KEYS if not isinstance(meta, dict) or k not in meta]
+        return f"meta.json lacks {', '.join(missing)}"
+    files = meta.get("files") if isinstance(meta.get("files"), dict) else {MODEL_FILE: None}
+    for name, size in files.items():
+        p = d / name
+        if not p.is_file():
+            return f"{name} is missing"
+        if size is not None and p.stat().st_size != size:
+            return f"{name} holds {p.stat().st_size} bytes where {size} were written (cut short)"
+    try:
+        with zipfile.ZipFile(d / MODEL_FILE) as zf:
+            if "data" not in zf.namelist():
+                return f"{MODEL_FILE} holds no SB3 'data' entry"
+            bad = zf.testzip()
+            if bad is not None:
+                return f"{MODEL_FILE}: entry {bad!r} fails its CRC"
+    except (OSError, zipfile.BadZipFile, EOFError, ValueError) as exc:
+        return f"{MODEL_FILE} does not open ({type(exc).__name__}: {exc})"
+    for name in (REPLAY_FILE, NORMALIZE_FILE):
+        p = d / name
+        if p.is_file():
+            with open(p, "rb") as fh:
+                size = fh.seek(0, os.SEEK_END)
+                fh.seek(max(0, size - 1))
+                if size == 0 or fh.read(1) != b".":
+                    return f"{name} is cut short (no pickle STOP at its end)"
+    if curve_steps is not None:
+        have = sum(1 for s in curve_steps if s <= meta["step"])
+        if have != meta["n_rows"]:
+            return (f"{CURVE} holds {have} rows up to step {meta['step']} where the checkpoint had {meta['n_rows']} "
+                    f"(resuming from it would leave a gap)")
+    return None
+
+
+@dataclass
+class ResumePlan:
+    """What the next run of an RL job does: resume from ``checkpoint`` (its folder and meta) or, when
+    that is ``None``, start again; ``damaged`` lists the checkpoints (and a bad ``latest.json``) it
+    passes over, each with the reason, newest first."""
+
+    checkpoint: tuple[Path, dict[str, Any]] | None
+    damaged: list[tuple[Path, str]]
+
+    def describe(self, it: str = "") -> str:
+        """``resumes[ it] from its checkpoint at step N`` or ``starts[ it] again (no checkpoint)``, and
+        the damaged checkpoints it passes over."""
+        it = f" {it}" if it else ""
+        if self.checkpoint is not None:
+            head = f"resumes{it} from its checkpoint at step {self.checkpoint[1]['step']}"
+        else:
+            head = f"starts{it} again (" + ("no usable checkpoint" if self.damaged else "no checkpoint") + ")"
+        if not self.damaged:
+            return head
+        return head + "; damaged, set aside then: " + "; ".join(f"{p.name}: {why}" for p, why in self.damaged)
+
+
+def resume_plan(rec: Record) -> ResumePlan:
+    """The newest checkpoint of ``rec`` that passes :func:`checkpoint_problem` (reads only; the job
+    sets the damaged ones aside when it starts)."""
+    root = rec.checkpoint_dir
+    damaged: list[tuple[Path, str]] = []
+    latest = root / LATEST
+    if latest.exists():
+        try:
+            info = read_json(latest)
+            if not isinstance(info, dict) or not isinstance(info.get("dir"), str):
+                raise ValueError("not a mapping with 'dir'")
+        except (OSError, ValueError) as exc:
+            damaged.append((latest, f"does not parse ({type(exc).__name__}); the step folders are searched instead"))
+    candidates = sorted((d for d in root.glob("step_*") if d.is_dir() and _step_of(d) is not None), key=_step_of, reverse=True)
+    if not candidates:
+        return ResumePlan(None, damaged)
+    try:
+        steps = [r["step"] for r in read_csv(rec.curve_path) if isinstance(r.get("step"), int)]
+    except (OSError, CorruptFile):
+        steps = None  # a corrupt curve makes the record corrupt: the runner sets it all aside first
+    for d in candidates:
+        why = checkpoint_problem(d, steps)
+        if why is None:
+            return ResumePlan((d, read_json(d / "meta.json")), damaged)
+        damaged.append((d, why))
+    return ResumePlan(None, damaged)
+
+
+def set_aside_checkpoint(rec: Record, path: Path, reason: str) -> Path:
+    """Move a damaged checkpoint folder (or ``latest.json``) to ``checkpoint/damaged/<name>-<time>``
+    with a ``reason.txt`` beside its files; returns the new path."""
+    target_dir = rec.checkpoint_dir / DAMAGED / f"{path.name}-{time.time_ns()}"
+    target_dir.mkdir(parents=True, exist_ok=True)
+    os.replace(path, target_dir / path.name)
+    (target_dir / "reason.txt").write_text(reason + "\n")
+    return target_dir
 
 
 def latest_checkpoint(rec: Record) -> tuple[Path, dict[str, Any]] | None:
-    """The newest complete checkpoint of a record (its folder and meta.json), or None."""
-    latest = rec.checkpoint_dir / "latest.json"
-    if not latest.exists():
-        return None
-    info = read_json(latest)
-    d = rec.checkpoint_dir / info["dir"]
-    if not (d / "meta.json").exists() or not (d / "model.zip").exists():
-        return None
-    return d, read_json(d / "meta.json")
+    """The newest checkpoint of a record that a resume would use (its folder and meta.json), or None."""
+    return resume_plan(rec).checkpoint
+
+
+def _usable_checkpoint(rec: Record) -> tuple[tuple[Path, dict[str, Any]] | None, list[dict[str, str]]]:
+    """The checkpoint to resume from (see :func:`resume_plan`), the damaged ones set aside first;
+    returns it and what was set aside (``{checkpoint, reason}`` each)."""
+    plan = resume_plan(rec)
+    for path, why in plan.damaged:
+        set_aside_checkpoint(rec, path, why)
+    return plan.checkpoint, [{"checkpoint": p.name, "reason": why} for p, why in plan.damaged]
+
+
+def _restore_best(rec: Record, checkpoint_dir: Path, meta: dict[str, Any]) -> None:
+    """Put back the best model as it was at the checkpoint: one saved by the attempt that the resume
+    discards (after the checkpoint's step) is not this run's. Checkpoints from before they held the
+    best model leave ``best_model.zip`` as it is."""
+    for name in (BEST_MODEL, BEST_NORMALIZE_FILE):
+        saved, live = checkpoint_dir / name, rec.path / name
+        if saved.exists():
+            shutil.copyfile(saved, rec.path / f".{name}.restore.tmp")
+            os.replace(rec.path / f".{name}.restore.tmp", live)
+        elif "files" in meta and live.exists():  # a new checkpoint without one: there was no best model yet
+            live.unlink()
 
 
 def normalized_env(venv, options: dict[str, Any], stats: Path | None, training: bool = True):
@@ -374,12 +542,30 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
     def env_for(seed: int, n: int):
         return make_vec_env(cfg["env_id"], cfg["env_kwargs"], seed, n, cfg.get("max_episode_steps"), cfg.get("env_entry_point"))
 
-    latest = run.latest_checkpoint()
-    env = env_for(job.seed, cfg.get("n_envs", 1))
+    latest, set_aside = _usable_checkpoint(rec)
     run.eval_env = env_for(job.seed + EVAL_SEED_OFFSET, 1)
     if run.normalized:
-        env = normalized_env(env, cfg["normalize"], latest[0] / NORMALIZE_FILE if latest else None)
         run.eval_env = normalized_env(run.eval_env, cfg["normalize"], None, training=False)
+    model = None
+    while True:
+        env = env_for(job.seed, cfg.get("n_envs", 1))
+        try:  # a checkpoint can pass every check and still not load (a hand edit, another SB3)
+            if run.normalized:
+                env = normalized_env(env, cfg["normalize"], latest[0] / NORMALIZE_FILE if latest else None)
+            if latest is not None:
+                model = cls.load(latest[0] / MODEL_FILE, env=env, device="cpu")
+                if run.off_policy and (latest[0] / REPLAY_FILE).exists():
+                    model.load_replay_buffer(latest[0] / REPLAY_FILE)
+            break
+        except Exception as exc:  # whatever a damaged file raises, the previous checkpoint is tried
+            if latest is None:
+                raise
+            env.close()
+            why = f"does not load ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})"
+            set_aside.append({"checkpoint": latest[0].name, "reason": why})
+            set_aside_checkpoint(rec, latest[0], why)
+            latest, more = _usable_checkpoint(rec)
+            set_aside.extend(more)
     kwargs = build_kwargs(cfg["hyperparams"], int(np.prod(env.action_space.shape)))
     notes: list[str] = []
     if run.off_policy:
@@ -390,12 +576,11 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
         if size > cfg["total_timesteps"]:
             kwargs["buffer_size"] = int(cfg["total_timesteps"])
             notes.append(f"buffer_size {size} capped at total_timesteps {cfg['total_timesteps']} (never wraps)")
-
+    if set_aside:
+        notes.append("checkpoints set aside as damaged: " + "; ".join(f"{d['checkpoint']}: {d['reason']}" for d in set_aside))
     if latest is not None:
         checkpoint_dir, meta = latest
-        model = cls.load(checkpoint_dir / "model.zip", env=env, device="cpu")
-        if run.off_policy and (checkpoint_dir / "replay_buffer.pkl").exists():
-            model.load_replay_buffer(checkpoint_dir / "replay_buffer.pkl")
+        _restore_best(rec, checkpoint_dir, meta)
         # Continue the random streams from somewhere new rather than replaying the first ones.
         model.set_random_seed(job.seed + int(meta["step"]))
         run.rows = [r for r in read_csv(rec.curve_path) if r.get("step") is not None and r["step"] <= meta["step"]]
@@ -409,7 +594,7 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
         write_csv_atomic(rec.curve_path, run.rows, run._columns())
         seed_everything(job.seed + int(meta["step"]), torch_threads=cfg.get("torch_threads", 1))
     else:
-        for stale in (rec.curve_path, rec.best_model_path):
+        for stale in (rec.curve_path, rec.best_model_path, rec.path / BEST_NORMALIZE_FILE):
             if stale.exists():
                 stale.unlink()
         model = cls(cfg["policy"], env, seed=job.seed, verbose=0, device="cpu", **kwargs)

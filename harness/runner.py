@@ -36,6 +36,24 @@ def _now() -> str:
     return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
 
+# `status` tests the lock for a moment (see Record.running); a job that finds it taken tries again for
+# this long before it calls the record busy, so a status loop never makes a sweep skip a job.
+LOCK_WAIT_S = 1.0
+
+
+def acquire_lock(fh, wait_s: float = LOCK_WAIT_S) -> bool:
+    """Take ``fh``'s exclusive lock, trying again for ``wait_s``; False when another process holds it."""
+    deadline = time.monotonic() + wait_s
+    while True:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return True
+        except BlockingIOError:
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.05)
+
+
 def run_job(job: Job | dict[str, Any], results_root: str | Path, data_dir: str | None = None) -> dict[str, Any]:
     """Run ``job`` unless its record is complete. Returns ``{job, status, record, ...}``.
 
@@ -52,9 +70,7 @@ def run_job(job: Job | dict[str, Any], results_root: str | Path, data_dir: str |
     rec.path.mkdir(parents=True, exist_ok=True)
     # "a+", not "w": opening must not truncate the pid that the lock's holder wrote into it.
     lock_fh = open(rec.path / LOCK, "a+")
-    try:
-        fcntl.flock(lock_fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
+    if not acquire_lock(lock_fh):
         lock_fh.seek(0)
         holder = lock_fh.read().strip()
         lock_fh.close()

@@ -31,6 +31,9 @@ class JobStopped(BaseException):
         self.signum = signum
         self.step = step
 
+    def __reduce__(self):  # pickled by what its arguments are, not by its message (Ray ships it across processes)
+        return type(self), (self.signum, self.step)
+
 
 def requested() -> int | None:
     """The signal that asked the running job to stop, or ``None``."""

@@ -20,7 +20,9 @@ pytestmark = [pytest.mark.ray, pytest.mark.xdist_group("ray")]  # one xdist work
 
 @pytest.fixture(scope="module")
 def local_ray():
-    os.environ[STOP_HOOK_ENV] = "td3:500:exit"  # read by the Ray workers: only td3 jobs stop
+    # read by the Ray workers: td3 jobs end their process after the checkpoint at step 500, td3_term
+    # jobs send themselves SIGTERM at step 300
+    os.environ[STOP_HOOK_ENV] = "td3:500:exit,td3_term:300:term"
     try:
         connect_ray(None, 2)
         yield
@@ -51,3 +53,18 @@ def test_killed_ray_worker_is_retried(tmp_path, local_ray):
     assert died["step"] == 500 and s["status"] == "done" and s["pid"] != died["pid"]
     assert s["metrics"]["resumed_from_step"] == 500
     assert [r["step"] for r in rec.curve()] == list(range(250, 2501, 250))
+
+
+def test_a_ray_worker_sent_sigterm_is_retried_from_its_checkpoint(tmp_path, local_ray):
+    """SIGTERM to a worker (a node shutting down): the job checkpoints and its worker exits; Ray
+    retries it and the retry resumes from that checkpoint, not a failed job."""
+    _, jobs = jobs_for("tch/ray_term", "smoke")
+    rec = Record(jobs[0].record_dir(tmp_path))
+    res = run_jobs(jobs, tmp_path, executor="ray", workers=2, show_progress=False)
+    assert [r["status"] for r in res] == ["done"], res
+    stopped = read_json(rec.path / STOP_MARKER)
+    s = rec.summary()
+    assert stopped["action"] == "term" and s["status"] == "done" and s["pid"] != stopped["pid"]
+    assert s["metrics"]["resumed_from_step"] == 300
+    assert [r["step"] for r in rec.curve()] == [200, 400, 600]
+    assert not list(rec.path.glob("summary.failed-*"))

@@ -149,8 +149,10 @@ def test_an_unfinished_record_with_a_damaged_job_file_is_corrupt_and_still_liste
     """No summary yet, a half-written job.json: the record is corrupt with its reason, and the
     readers of the report list it under the identity its folder name gives instead of crashing."""
     from harness.aggregate import load_curves, load_records
+    from harness.config import jobs_for
 
-    d = tmp_path / "smoke" / "tch" / "basic" / "sac__Pendulum-v1__seed3__abcd1234"
+    job = next(j for j in jobs_for("tch/basic", "smoke")[1] if j.algorithm == "sac" and j.seed == 1)
+    d = job.record_dir(tmp_path)
     d.mkdir(parents=True)
     rec = records.Record(d)
     records.write_csv_atomic(rec.curve_path, [{"step": 100, "eval_return_mean": -1.0}])
@@ -160,7 +162,7 @@ def test_an_unfinished_record_with_a_damaged_job_file_is_corrupt_and_still_liste
     assert len(df) == 1
     row = df.iloc[0]
     assert (row["algorithm"], row["env"], row["seed"], row["config_hash"], row["state"]) == \
-        ("sac", "Pendulum-v1", 3, "abcd1234", "corrupt")
+        ("sac", "Pendulum-v1", 1, job.config_hash, "corrupt")
     assert load_curves(tmp_path, "smoke", "tch").empty  # a corrupt record's curve is not drawn
 
 

@@ -8,6 +8,7 @@ import os
 from harness.cli import main
 from harness.config import jobs_for
 from harness.records import LOCK, Record, write_csv_atomic, write_json_atomic
+from tests.helpers import fake_checkpoint
 
 
 def _incomplete(tmp_path, progress, target="tch/basic", algorithm=None):
@@ -77,13 +78,16 @@ def test_a_stopped_job_says_what_the_next_run_does(tmp_path, capsys):
     assert _status(tmp_path) == 0
     assert _line(capsys, job).endswith("step 600/1000 (60 %)  not running: the next `harness run` starts it again")
     assert not (rec.path / LOCK).exists()  # status only reads: it never creates the lock file
-    step = rec.checkpoint_dir / "step_500"
-    write_json_atomic(step / "meta.json", {"step": 500, "wall_time_s": 40.0})
-    (step / "model.zip").write_bytes(b"")
-    write_json_atomic(rec.checkpoint_dir / "latest.json", {"step": 500, "dir": step.name})
+    step = fake_checkpoint(rec, 500)
     (rec.path / LOCK).write_text("12345")  # a dead holder's pid: the kernel dropped its lock
     assert _status(tmp_path) == 0
     assert _line(capsys, job).endswith("not running: the next `harness run` resumes it from its checkpoint at step 500")
+    written = (step / "model.zip").stat().st_size
+    (step / "model.zip").write_bytes(b"")  # cut to nothing: status says so, and what the run does instead
+    assert _status(tmp_path) == 0
+    assert _line(capsys, job).endswith("not running: the next `harness run` starts it again (no usable checkpoint); damaged, "
+                                       f"set aside then: step_500: model.zip holds 0 bytes where {written} were written (cut short)")
+    assert (step / "model.zip").exists()  # status only reads: the run sets it aside
 
 
 def test_a_running_task_counts_in_percent_whatever_its_rows_say(tmp_path, capsys):

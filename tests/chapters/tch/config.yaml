@@ -16,6 +16,9 @@ algorithms:
   cdsac:
     algo: cdsac
     hyperparams: {learning_starts: 100, batch_size: 32, ent_coef: 0.2, policy_kwargs: {net_arch: [32, 32]}}
+  td3_term:
+    algo: td3
+    hyperparams: {learning_starts: 100, batch_size: 32, action_noise: {type: normal, sigma: 0.1}, policy_kwargs: {net_arch: [32, 32]}}
   logreg:
     entry: "tests.task_fn:fit"
     params: {lr: 0.5}
@@ -83,3 +86,10 @@ experiments:
     envs: [Pendulum-v1]
     profiles:
       smoke: {seeds: 1, total_timesteps: 512, eval_freq: 128, n_eval_episodes: 1, final_eval_episodes: 1, checkpoint_freq: 256, max_episode_steps: 100}
+  ray_term:
+    kind: rl
+    description: a job whose worker is asked to stop (SIGTERM) part-way, as a node shutting down would
+    algorithms: [td3_term]
+    envs: [Pendulum-v1]
+    profiles:
+      smoke: {seeds: 1, total_timesteps: 600, eval_freq: 200, n_eval_episodes: 1, checkpoint_freq: 200, max_episode_steps: 100}
