@@ -204,7 +204,7 @@ def cmd_run(args) -> int:
 def _incomplete_note(rec: Record, job) -> str:
     """How far an incomplete job got and whether a process runs it now: its pid, its rate and the time
     left at that rate, or, when none does, what the next ``harness run`` does with it."""
-    from harness.rl import resume_plan
+    from harness.checkpoints import resume_plan
 
     progress = rec.progress() or {}
     step = int(progress.get("step") or 0)

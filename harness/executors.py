@@ -37,11 +37,12 @@ from pathlib import Path
 from typing import Any
 
 from harness import stopping
+from harness.checkpoints import resume_plan
 from harness.config import CHAPTERS_ENV, Job
 from harness.errors import HarnessError, Interrupted, unknown
 from harness.progress import SweepProgress
 from harness.records import Record
-from harness.rl import STOP_HOOK_ENV, resume_plan
+from harness.rl import STOP_HOOK_ENV
 from harness.runner import run_job
 
 EXECUTORS = ("local", "ray")

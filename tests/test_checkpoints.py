@@ -10,9 +10,9 @@ import zipfile
 
 import pytest
 
+from harness.checkpoints import checkpoint_problem, resume_plan, set_aside_checkpoint
 from harness.config import jobs_for
 from harness.records import CorruptFile, Record, read_json, write_csv_atomic, write_json_atomic
-from harness.rl import checkpoint_problem, resume_plan, set_aside_checkpoint
 from tests.conftest import ROOT, harness_cmd, slack
 from tests.helpers import fake_checkpoint
 
