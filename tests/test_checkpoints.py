@@ -137,3 +137,44 @@ def test_a_truncated_newest_model_resumes_from_the_previous_checkpoint(tmp_path)
     assert [row["step"] for row in rec.curve()] == list(range(250, 2501, 250))
     assert any("step_1000: model.zip holds" in n for n in s["metrics"]["notes"])
     assert not rec.checkpoint_dir.exists()  # a complete job keeps no checkpoint, damaged ones included
+
+
+def test_a_checkpoint_is_fsynced_before_its_folder_is_renamed_and_the_parent_after(tmp_path, monkeypatch):
+    """Power lost at any moment leaves either the previous checkpoints or the whole new one."""
+    from harness.rl import RLRun
+
+    _, jobs = jobs_for("tch/resume", "smoke")
+    rec = Record(tmp_path / "rec")
+    rec.path.mkdir()
+    run = RLRun(jobs[0], rec)
+    run.off_policy = True
+    events = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd):
+        events.append(("fsync", os.readlink(f"/proc/self/fd/{fd}")))
+        return real_fsync(fd)
+
+    def replace(src, dst):
+        events.append(("replace", str(src), str(dst)))
+        return real_replace(src, dst)
+
+    class Model:
+        def save(self, path):
+            with zipfile.ZipFile(path, "w") as zf:
+                zf.writestr("data", "{}")
+
+        def save_replay_buffer(self, path):
+            with open(path, "wb") as fh:
+                pickle.dump([1, 2, 3], fh)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(os, "replace", replace)
+    run.checkpoint(Model(), 500)
+    final = rec.checkpoint_dir / "step_500"
+    tmp = rec.checkpoint_dir / ".step_500.tmp"
+    rename = events.index(("replace", str(tmp), str(final)))
+    synced_before = {e[1] for e in events[:rename] if e[0] == "fsync"}
+    assert {str(tmp / n) for n in ("model.zip", "replay_buffer.pkl", "meta.json")} | {str(tmp)} <= synced_before
+    assert ("fsync", str(rec.checkpoint_dir)) in events[rename:]
+    assert checkpoint_problem(final, []) is None and read_json(rec.checkpoint_dir / "latest.json")["dir"] == "step_500"
