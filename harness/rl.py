@@ -39,7 +39,26 @@ import numpy as np
 
 from harness import stopping
 from harness.algorithms import algorithm_class, build_kwargs, import_object
-from harness.records import Record, read_csv, read_json, write_csv_atomic, write_json_atomic
+from harness.checkpoints import (  # noqa: F401  (latest_checkpoint: the chapters read it from here)
+    KEEP_CHECKPOINTS,
+    LATEST,
+    MODEL_FILE,
+    NORMALIZE_FILE,
+    REPLAY_FILE,
+    latest_checkpoint,
+    resume_plan,
+    set_aside_checkpoint,
+    step_of,
+)
+from harness.records import (
+    BEST_MODEL,
+    Record,
+    fsync_dir,
+    fsync_tree,
+    read_csv,
+    write_csv_atomic,
+    write_json_atomic,
+)
 from harness.seeding import EVAL_SEED_OFFSET, seed_everything
 
 CURVE_COLUMNS = ["step", "wall_time_s", "eval_return_mean", "eval_return_std", "eval_ep_len_mean"]
@@ -49,7 +68,6 @@ STOP_ACTIONS = ("exit", "raise", "hold", "term")
 STOP_MARKER = ".stop-hook.json"
 STOP_RELEASE = ".stop-hook.release"
 STOP_EXIT_CODE = 75
-NORMALIZE_FILE = "vecnormalize.pkl"
 BEST_NORMALIZE_FILE = "best_model_vecnormalize.pkl"
 
 
@@ -106,31 +124,37 @@ def summarise_episode_info(finals: list[dict[str, Any]], keys: list[str]) -> dic
     return out
 
 
-def _stop_hook_spec() -> tuple[str, int, str] | None:
+def _stop_hook_spec() -> list[tuple[str, int, str]] | None:
     spec = os.environ.get(STOP_HOOK_ENV)
     if not spec:
         return None
-    try:
-        algorithm, at, action = spec.split(":")
-        at_step = int(at)
-    except ValueError:
-        raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: expected <algorithm>:<step>:<action>") from None
-    if action not in STOP_ACTIONS:
-        raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: unknown action {action!r} (accepted: {', '.join(STOP_ACTIONS)})")
-    return algorithm, at_step, action
+    out = []
+    for one in spec.split(","):
+        try:
+            algorithm, at, action = one.split(":")
+            at_step = int(at)
+        except ValueError:
+            raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: expected <algorithm>:<step>:<action>[,...]") from None
+        if action not in STOP_ACTIONS:
+            raise ValueError(f"{STOP_HOOK_ENV}={spec!r}: unknown action {action!r} (accepted: {', '.join(STOP_ACTIONS)})")
+        out.append((algorithm, at_step, action))
+    return out
 
 
 def stop_hook(run: RLRun, step: int, at_checkpoint: bool = True) -> None:
-    """The test hook :data:`STOP_HOOK_ENV`: ``<algorithm>:<step>:<action>`` makes that algorithm's
-    jobs (``*``: every job's) stop themselves once per record (a retry or a rerun goes on). ``exit``,
+    """The test hook :data:`STOP_HOOK_ENV`: ``<algorithm>:<step>:<action>`` (several separated by
+    commas) makes that algorithm's jobs (``*``: every job's) stop themselves once per record (a retry
+    or a rerun goes on). ``exit``,
     ``raise`` and ``hold`` act right after the first checkpoint at or past ``step``: ``exit`` ends the
     process as a kill would, ``raise`` fails the job, ``hold`` waits until the test writes
     :data:`STOP_RELEASE` into the record, the process is asked to stop, or it is killed. ``term``
     acts at the first env step at or past ``step``: the job sends itself SIGTERM, as a sweep's stop
     would. Tests interrupt a job at a known point this way instead of timing a kill from outside."""
-    spec = run.stop_spec
-    if spec is None:
-        return
+    for spec in run.stop_spec or []:
+        _stop_hook_one(run, step, at_checkpoint, spec)
+
+
+def _stop_hook_one(run: RLRun, step: int, at_checkpoint: bool, spec: tuple[str, int, str]) -> None:
     algorithm, at_step, action = spec
     if algorithm not in ("*", run.job.algorithm) or step < at_step or (action == "term") == at_checkpoint:
         return
@@ -302,8 +326,14 @@ class RLRun:
         return cols
 
     def checkpoint(self, model, step: int) -> None:
-        """Save model, replay buffer and normalisation at ``step`` (once per step) and move the periodic
-        schedule past it: a checkpoint taken on a stop request keeps the schedule of the periodic ones."""
+        """Save model, replay buffer, normalisation and the best model so far at ``step`` (once per step)
+        and move the periodic schedule past it: a checkpoint taken on a stop request keeps the schedule
+        of the periodic ones.
+
+        Durable: the files are written into a temporary folder and fsynced, the folder renamed to
+        ``step_N`` and its parent fsynced, then ``latest.json`` switched to it; a crash at any point
+        leaves the previous checkpoints whole. The newest :data:`KEEP_CHECKPOINTS` are kept, so that a
+        damaged newest one (see :func:`resume_plan`) still leaves one to resume from."""
         while self.next_checkpoint <= step:
             self.next_checkpoint += self.cfg["checkpoint_freq"]
         if self.checkpoint_step == step:
@@ -312,39 +342,56 @@ class RLRun:
         final = root / f"step_{step}"
         tmp = root / f".step_{step}.tmp"
         shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        model.save(tmp / "model.zip")
-        if self.off_policy:
-            model.save_replay_buffer(tmp / "replay_buffer.pkl")
-        if self.normalized:
-            model.get_env().save(tmp / NORMALIZE_FILE)
-        write_json_atomic(tmp / "meta.json", {
-            "step": int(step), "wall_time_s": self.wall_time(), "best_mean": float(self.best_mean),
-            "best_step": self.best_step, "n_rows": len(self.rows),
-            "next_eval": self.next_eval, "next_checkpoint": self.next_checkpoint,
-        })
-        shutil.rmtree(final, ignore_errors=True)
-        os.replace(tmp, final)
-        write_json_atomic(root / "latest.json", {"step": int(step), "dir": final.name})
-        for old in root.glob("step_*"):
-            if old != final:
-                shutil.rmtree(old, ignore_errors=True)
+        try:
+            tmp.mkdir(parents=True)
+            model.save(tmp / MODEL_FILE)
+            if self.off_policy:
+                model.save_replay_buffer(tmp / REPLAY_FILE)
+            if self.normalized:
+                model.get_env().save(tmp / NORMALIZE_FILE)
+            for name in (BEST_MODEL, BEST_NORMALIZE_FILE):  # the best model as of this step, for a resume
+                if (self.rec.path / name).exists():
+                    shutil.copyfile(self.rec.path / name, tmp / name)
+            files = {p.name: p.stat().st_size for p in sorted(tmp.iterdir())}
+            write_json_atomic(tmp / "meta.json", {
+                "step": int(step), "wall_time_s": self.wall_time(), "best_mean": float(self.best_mean),
+                "best_step": self.best_step, "n_rows": len(self.rows),
+                "next_eval": self.next_eval, "next_checkpoint": self.next_checkpoint, "files": files,
+            })
+            fsync_tree(tmp)
+            shutil.rmtree(final, ignore_errors=True)
+            os.replace(tmp, final)
+            fsync_dir(root)
+        except BaseException:  # a full disk, a kill signal's exception: leave no half-written folder
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        write_json_atomic(root / LATEST, {"step": int(step), "dir": final.name})
+        older = sorted((d for d in root.glob("step_*") if d != final and step_of(d) is not None), key=step_of)
+        for old in older[: max(0, len(older) - (KEEP_CHECKPOINTS - 1))]:
+            shutil.rmtree(old, ignore_errors=True)
         self.checkpoint_step = int(step)
 
-    def latest_checkpoint(self) -> tuple[Path, dict[str, Any]] | None:
-        return latest_checkpoint(self.rec)
+
+def _usable_checkpoint(rec: Record) -> tuple[tuple[Path, dict[str, Any]] | None, list[dict[str, str]]]:
+    """The checkpoint to resume from (see :func:`resume_plan`), the damaged ones set aside first;
+    returns it and what was set aside (``{checkpoint, reason}`` each)."""
+    plan = resume_plan(rec)
+    for path, why in plan.damaged:
+        set_aside_checkpoint(rec, path, why)
+    return plan.checkpoint, [{"checkpoint": p.name, "reason": why} for p, why in plan.damaged]
 
 
-def latest_checkpoint(rec: Record) -> tuple[Path, dict[str, Any]] | None:
-    """The newest complete checkpoint of a record (its folder and meta.json), or None."""
-    latest = rec.checkpoint_dir / "latest.json"
-    if not latest.exists():
-        return None
-    info = read_json(latest)
-    d = rec.checkpoint_dir / info["dir"]
-    if not (d / "meta.json").exists() or not (d / "model.zip").exists():
-        return None
-    return d, read_json(d / "meta.json")
+def _restore_best(rec: Record, checkpoint_dir: Path, meta: dict[str, Any]) -> None:
+    """Put back the best model as it was at the checkpoint: one saved by the attempt that the resume
+    discards (after the checkpoint's step) is not this run's. Checkpoints from before they held the
+    best model leave ``best_model.zip`` as it is."""
+    for name in (BEST_MODEL, BEST_NORMALIZE_FILE):
+        saved, live = checkpoint_dir / name, rec.path / name
+        if saved.exists():
+            shutil.copyfile(saved, rec.path / f".{name}.restore.tmp")
+            os.replace(rec.path / f".{name}.restore.tmp", live)
+        elif "files" in meta and live.exists():  # a new checkpoint without one: there was no best model yet
+            live.unlink()
 
 
 def normalized_env(venv, options: dict[str, Any], stats: Path | None, training: bool = True):
@@ -374,12 +421,30 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
     def env_for(seed: int, n: int):
         return make_vec_env(cfg["env_id"], cfg["env_kwargs"], seed, n, cfg.get("max_episode_steps"), cfg.get("env_entry_point"))
 
-    latest = run.latest_checkpoint()
-    env = env_for(job.seed, cfg.get("n_envs", 1))
+    latest, set_aside = _usable_checkpoint(rec)
     run.eval_env = env_for(job.seed + EVAL_SEED_OFFSET, 1)
     if run.normalized:
-        env = normalized_env(env, cfg["normalize"], latest[0] / NORMALIZE_FILE if latest else None)
         run.eval_env = normalized_env(run.eval_env, cfg["normalize"], None, training=False)
+    model = None
+    while True:
+        env = env_for(job.seed, cfg.get("n_envs", 1))
+        try:  # a checkpoint can pass every check and still not load (a hand edit, another SB3)
+            if run.normalized:
+                env = normalized_env(env, cfg["normalize"], latest[0] / NORMALIZE_FILE if latest else None)
+            if latest is not None:
+                model = cls.load(latest[0] / MODEL_FILE, env=env, device="cpu")
+                if run.off_policy and (latest[0] / REPLAY_FILE).exists():
+                    model.load_replay_buffer(latest[0] / REPLAY_FILE)
+            break
+        except Exception as exc:  # whatever a damaged file raises, the previous checkpoint is tried
+            if latest is None:
+                raise
+            env.close()
+            why = f"does not load ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})"
+            set_aside.append({"checkpoint": latest[0].name, "reason": why})
+            set_aside_checkpoint(rec, latest[0], why)
+            latest, more = _usable_checkpoint(rec)
+            set_aside.extend(more)
     kwargs = build_kwargs(cfg["hyperparams"], int(np.prod(env.action_space.shape)))
     notes: list[str] = []
     if run.off_policy:
@@ -390,12 +455,11 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
         if size > cfg["total_timesteps"]:
             kwargs["buffer_size"] = int(cfg["total_timesteps"])
             notes.append(f"buffer_size {size} capped at total_timesteps {cfg['total_timesteps']} (never wraps)")
-
+    if set_aside:
+        notes.append("checkpoints set aside as damaged: " + "; ".join(f"{d['checkpoint']}: {d['reason']}" for d in set_aside))
     if latest is not None:
         checkpoint_dir, meta = latest
-        model = cls.load(checkpoint_dir / "model.zip", env=env, device="cpu")
-        if run.off_policy and (checkpoint_dir / "replay_buffer.pkl").exists():
-            model.load_replay_buffer(checkpoint_dir / "replay_buffer.pkl")
+        _restore_best(rec, checkpoint_dir, meta)
         # Continue the random streams from somewhere new rather than replaying the first ones.
         model.set_random_seed(job.seed + int(meta["step"]))
         run.rows = [r for r in read_csv(rec.curve_path) if r.get("step") is not None and r["step"] <= meta["step"]]
@@ -409,7 +473,7 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
         write_csv_atomic(rec.curve_path, run.rows, run._columns())
         seed_everything(job.seed + int(meta["step"]), torch_threads=cfg.get("torch_threads", 1))
     else:
-        for stale in (rec.curve_path, rec.best_model_path):
+        for stale in (rec.curve_path, rec.best_model_path, rec.path / BEST_NORMALIZE_FILE):
             if stale.exists():
                 stale.unlink()
         model = cls(cfg["policy"], env, seed=job.seed, verbose=0, device="cpu", **kwargs)
