@@ -359,13 +359,15 @@ def _script_cell(a: Artefact) -> str:
     return f"`{Path(a.script).name}`" if a.script else "—"
 
 
-def _claim_rows(chapter: str, profile: str, artefacts: list[Artefact]) -> list[dict[str, str]]:
+def _claim_rows(chapter: str, profile: str, artefacts: list[Artefact], glance: tuple[str, ...] = ()) -> list[dict]:
+    """``claims.json``'s rows; ``headline`` marks the claims whose text starts with one of ``glance``
+    (a chapter report's ``GLANCE``), which the README's "Results at a glance" shows."""
     rows = []
     for a in artefacts:
         for v in a.claims:
             rows.append({"chapter": chapter, "profile": profile, "id": a.id, "section": f"{a.id}: {a.title}",
                          "claim": v.claim, "quote": v.quote, "label": v.label, "cell": v.cell(),
-                         "caveat": v.caveat})
+                         "caveat": v.caveat, "headline": v.claim.startswith(tuple(glance)) if glance else False})
     return rows
 
 
@@ -444,7 +446,7 @@ def build_chapter_report(chapter: str, profile: str, results_root: Path) -> Path
                        (json.dumps(provenance_data(records, chapter, profile, Path(results_root)), indent=1) + "\n").encode())
     path = out_dir / "REPORT.md"
     write_bytes_atomic(path, ("\n".join(lines) + "\n").encode())
-    claims = _claim_rows(chapter, profile, artefacts)
+    claims = _claim_rows(chapter, profile, artefacts, tuple(getattr(module, "GLANCE", ())))
     write_bytes_atomic(out_dir / "claims.json", (json.dumps(claims, indent=1, ensure_ascii=False) + "\n").encode())
     return path
 
@@ -458,29 +460,36 @@ def _anchor(heading: str) -> str:
     return keep.replace(" ", "-")
 
 
-def write_claims_page(results_root: Path) -> Path:
-    """``results/CLAIMS.md``: every thesis claim a chapter tests, one row each, with its verdict in
-    every profile that has a report (read from each report's ``claims.json``)."""
+def collect_claims(results_root: Path) -> tuple[dict, dict, list[str]]:
+    """Every report's ``claims.json`` under ``results_root``: {(chapter, id, claim): {profile: row}},
+    the thesis's words per claim, and the profiles that have any, largest first."""
     from harness.config import chapters
 
-    results_root = Path(results_root)
     order = [p for p in ("full", "medium", "quick", "smoke") if p in PROFILES]
     by_claim: dict[tuple[str, str, str], dict[str, dict]] = {}
     quotes: dict[tuple[str, str, str], str] = {}
     for chapter in chapters():
         for profile in order:
-            path = results_root / profile / chapter / "claims.json"
+            path = Path(results_root) / profile / chapter / "claims.json"
             if not path.exists():
                 continue
             for row in json.loads(path.read_text()):
                 key = (chapter, row["id"], row["claim"])
                 by_claim.setdefault(key, {})[profile] = row
                 quotes.setdefault(key, row["quote"])
-    present = [p for p in order if any(p in v for v in by_claim.values())]
+    return by_claim, quotes, [p for p in order if any(p in v for v in by_claim.values())]
+
+
+def write_claims_page(results_root: Path) -> Path:
+    """``results/CLAIMS.md``: every thesis claim a chapter tests, one row each, with its verdict in
+    every profile that has a report (read from each report's ``claims.json``)."""
+
+    results_root = Path(results_root)
+    by_claim, quotes, present = collect_claims(results_root)
     lines = ["# The thesis's claims and what the records say", "",
              "Every claim of the thesis that a chapter's report tests, one row each, with its verdict in every profile "
              "that has records (drawn by `make figures` from each report's `claims.json`; the rules are "
-             "`harness/verdicts.py`'s, see the README's \"How to read a report\"). A verdict of a profile other than "
+             "`harness/verdicts.py`'s, see [docs/reports.md](../docs/reports.md)). A verdict of a profile other than "
              "`full` holds at that budget only.", ""]
     rows = []
     for (chapter, art_id, claim), per in by_claim.items():
@@ -498,7 +507,43 @@ def write_claims_page(results_root: Path) -> Path:
     lines += [md_table(["chapter", "id", "claim", "the thesis says"] + [f"verdict: {p}" for p in present], rows), ""]
     path = results_root / "CLAIMS.md"
     write_bytes_atomic(path, ("\n".join(lines) + "\n").encode())
+    if results_root.resolve() == (REPO_ROOT / "results").resolve():
+        _write_glance(REPO_ROOT / "README.md", by_claim, present)
     return path
+
+
+GLANCE_START = "<!-- results-at-a-glance:"
+GLANCE_END = "<!-- /results-at-a-glance -->"
+
+
+def glance_table(by_claim: dict[tuple[str, str, str], dict[str, dict]], present: list[str]) -> str:
+    """The headline claims (``headline`` rows of the reports' ``claims.json``), each with its verdict in
+    the largest profile that has one, linked to CLAIMS.md's row source (the report section)."""
+    rows = []
+    for (chapter, _art_id, claim), per in by_claim.items():
+        profile = next((p for p in present if p in per), None)
+        if profile is None or not per[profile].get("headline"):
+            continue
+        row = per[profile]
+        rows.append([chapter, claim, f"[{row['cell']}](results/{profile}/{chapter}/REPORT.md#{_anchor(row['section'])})",
+                     f"`{profile}`"])
+    return md_table(["chapter", "claim", "verdict (largest profile with records)", "profile"], rows) if rows else ""
+
+
+def _write_glance(readme: Path, by_claim, present) -> None:
+    """Put :func:`glance_table` between the README's glance markers (nothing when it has none)."""
+    if not readme.exists():
+        return
+    text = readme.read_text()
+    if GLANCE_START not in text or GLANCE_END not in text:
+        return
+    head, rest = text.split(GLANCE_START, 1)
+    marker, _ = rest.split("\n", 1)
+    _, tail = rest.split(GLANCE_END, 1)
+    body = glance_table(by_claim, present)
+    new = f"{head}{GLANCE_START}{marker}\n{body + chr(10) if body else ''}{GLANCE_END}{tail}"
+    if new != text:
+        write_bytes_atomic(readme, new.encode())
 
 
 if __name__ == "__main__":  # python -m harness.report claims [RESULTS]: redraw results/CLAIMS.md from the reports

@@ -1,4 +1,4 @@
-"""The README's Layout rules, read from the source: what may import what, no import circle, no
+"""The layout rules (README and docs/development.md), read from the source: what may import what, no import circle, no
 function-level import that hides one, and modules of a readable length."""
 
 import ast
@@ -90,7 +90,7 @@ def test_no_function_level_import_hides_a_circle():
 def test_envs_and_agents_never_import_the_harness_and_the_harness_never_a_chapter():
     bad = sorted(f"{a} -> {b}" for graph in (TOP, INNER) for a in graph for b in graph[a]
                  if b.split(".")[0] in FORBIDDEN.get(a.split(".")[0], ()))
-    assert not bad, f"imports the README's Layout section rules out: {bad}"
+    assert not bad, f"imports that docs/development.md's layout rules forbid: {bad}"
 
 
 def test_no_module_is_longer_than_about_600_lines():

@@ -23,6 +23,7 @@ from reproductions.ch3 import (
     tab_3_3,
 )
 
+GLANCE = ("Humanoid:", "Hopper:")  # the claims the README shows at a glance
 HEADLINE = "Fig 3.4"  # drawn under the report's Answers: the learning curves behind most claims
 
 NOTES = """

@@ -9,6 +9,7 @@ from harness import plotting
 from harness.report import Artefact, ReportContext, computed_once, drawn_by
 from reproductions.ch4 import env_speed, fig_2_1_4_1_4_2, fig_4_3_4_4, narrowness, search, smoothness, termination
 
+GLANCE = ("PPO-IK solves the task sooner", "PPO-IK moves more smoothly")  # shown in the README
 HEADLINE = "Fig 4.3"  # drawn under the report's Answers: PPO-IK against PPO over wall-clock time
 
 NOTES = """

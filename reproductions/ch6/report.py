@@ -19,6 +19,7 @@ from reproductions.ch6 import (
 IDS = ("Tab 6.1", "Tab 6.2", "Tab 6.3", "Tab 6.4", "Tab 6.5", "Tab 6.6", "Tab 6.7", "Tab 6.8", "Tab 6.9", "Tab 6.10",
        "Fig 6.1", "Fig 6.2", "Fig 6.3", "Fig 6.4")
 
+GLANCE = ("NL below LL on Experiment B", "NL keeps improving")  # shown in the README
 HEADLINE = "Fig 6.4"  # drawn under the report's Answers: NL against LL over 30 refinement iterations
 
 BASE_NOTES = """

@@ -14,6 +14,7 @@ import pandas as pd
 from harness.report import Artefact, ReportContext, drawn_by
 from reproductions.ch7 import alg_7_1, common, sec_7_4
 
+GLANCE = ("a slight reduction in generalisation loss",)  # shown in the README
 HEADLINE = "Sec 7.4 accuracy per parameter"  # drawn under the report's Answers
 IDS = ("Alg 7.1", "Sec 7.4 accuracy per parameter", "Sec 7.4 diversity", "Sec 7.4 verdict")
 
