@@ -97,6 +97,9 @@ def load_records(results_root: Path, profile: str, chapter: str, experiment: str
             "cpu_probe_s": recorded_probe(meta),
             # which machine: the probe is compared within and between these (see harness.report.machine_speed)
             "machine": machine_name(meta),
+            # the kernels that trained it (metrics, below, say the last attempt's): records from before
+            # the choice existed were all eager
+            "implementation": meta.get("implementation") or "eager",
             "path": str(d),
         }
         for k, v in (meta.get("metrics") or {}).items():

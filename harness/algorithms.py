@@ -126,6 +126,20 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], where: str) -> Non
         raise unknown(f"activation_fn in {where}:", act, list(ACTIVATIONS))
 
 
+def implementation_of(algo: str, hyperparams: dict[str, Any]) -> str:
+    """The kernels a job of ``algo`` trains with, for its records: the ``implementation`` hyperparameter,
+    else the class's default for the CPU (``default_implementation``), else ``"eager"`` (PyTorch's own
+    kernels, as SB3's classes and every record made before the choice existed)."""
+    value = hyperparams.get("implementation")
+    if value is not None:
+        return str(value)
+    cls = algorithm_class(algo)
+    default = getattr(cls, "default_implementation", None)
+    if "implementation" in constructor_params(cls) and callable(default):
+        return str(default("cpu"))
+    return "eager"
+
+
 def build_kwargs(hyperparams: dict[str, Any], action_dim: int) -> dict[str, Any]:
     """YAML hyperparameters → constructor keyword arguments (noise objects, activation classes, tuples)."""
     # torch and SB3 only when a job builds its model, not when a config is loaded.

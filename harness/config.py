@@ -165,9 +165,17 @@ class Job:
         return cls(**d)
 
 
+#: Hyperparameters that choose how a result is computed, not what: kept out of the config hash (and recorded
+#: beside it), so that a record is found again whichever kernels made it.
+UNHASHED_HYPERPARAMS = ("implementation",)
+
+
 def config_hash(config: dict[str, Any]) -> str:
     # A time estimate is not part of a job's identity: revising it must not orphan records.
     ident = {k: v for k, v in config.items() if k != "estimated_seconds"}
+    hyperparams = ident.get("hyperparams")
+    if isinstance(hyperparams, dict) and any(k in hyperparams for k in UNHASHED_HYPERPARAMS):
+        ident["hyperparams"] = {k: v for k, v in hyperparams.items() if k not in UNHASHED_HYPERPARAMS}
     blob = json.dumps(ident, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:8]
 

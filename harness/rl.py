@@ -444,6 +444,8 @@ def _finish(run: RLRun, model, env, steps: int, train_metrics: dict[str, float],
         # the runner adds it to this attempt's time for the summary's cumulative ``wall_time_s``
         "resumed_wall_time_s": float(run.wall_offset),
         "n_eval_points": len(run.rows),
+        # the kernels of this attempt's training ("eager" for classes without the choice)
+        "implementation": getattr(model, "implementation", "eager"),
     }
     n_final = cfg.get("final_eval_episodes", 0)
     if n_final and rec.best_model_path.exists():

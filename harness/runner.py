@@ -16,6 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from harness.algorithms import implementation_of
 from harness.config import Job
 from harness.errors import unknown
 from harness.records import LOCK, Record, write_json_atomic
@@ -24,6 +25,16 @@ from harness.task import run_task_job
 from harness.versions import git_commit, host, versions
 
 KIND_RUNNERS: dict[str, Callable[..., dict[str, Any]]] = {"rl": run_rl_job, "task": run_task_job}
+
+
+def _provenance(job: Job) -> dict[str, Any]:
+    """What job.json and the summary say besides the config: an RL job's kernels (``implementation``)."""
+    if job.kind != "rl":
+        return {}
+    try:
+        return {"implementation": implementation_of(job.config["algo"], job.config.get("hyperparams") or {})}
+    except ImportError:  # the job's own run reports the missing package
+        return {}
 
 
 def _kind_runner(kind: str) -> Callable[..., dict[str, Any]]:
@@ -72,10 +83,14 @@ def run_job(job: Job | dict[str, Any], results_root: str | Path, data_dir: str |
         previous = rec.summary()
         if previous is not None:  # a failed attempt: keep it beside the new one
             os.replace(rec.summary_path, rec.path / f"summary.failed-{int(time.time())}.json")
-        write_json_atomic(rec.job_path, {**job.to_dict(), "config_hash": job.config_hash, "started": _now()})
+        # which kernels train an RL job (outside the config hash; metrics.implementation says what the
+        # last attempt used, which differs when it resumed a checkpoint made with other kernels)
+        provenance = _provenance(job)
+        write_json_atomic(rec.job_path, {**job.to_dict(), "config_hash": job.config_hash, **provenance, "started": _now()})
         summary: dict[str, Any] = {
             **job.to_dict(),
             "config_hash": job.config_hash,
+            **provenance,
             "versions": versions(),
             "git_commit": git_commit(),
             "host": host(),

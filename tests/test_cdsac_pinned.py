@@ -3,8 +3,10 @@ values and Ψ samples to the implementation that produced the committed chapter 
 
 A sweep resumed from a checkpoint continues with whatever code is checked out, so a change to
 ``CDSAC.train()`` that moves a single bit (a different reduction order, a fused kernel, a compiled
-loss) would splice two implementations into one curve. Such changes must be opt-in flags, off by
-default.
+loss) would splice two implementations into one curve. Such changes must be opt-in flags, or come
+with their own value of ``CDSAC(implementation=...)``: a model saved without that attribute (every
+checkpoint of the committed records) loads as ``"eager"``, the kernels pinned here, and new models
+default to ``"onednn"``, which ``test_cdsac_fast`` holds to this step within float32 rounding.
 
 The reference is commit 4d10d77's ``agents/`` (the code of the chapter 3 medium sweep), taken from
 the repository's history with ``git archive`` and run in a subprocess beside the checked-out code on
@@ -18,6 +20,7 @@ commit (an export of the tree without history) the test is skipped and says why.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import io
 import os
 import struct
@@ -69,6 +72,8 @@ def run_digest(env_id: str = "Pendulum-v1", steps: int = STEPS, learning_starts:
     """Train C-DSAC (thesis networks, batch 256) for ``steps`` steps and hash what it leaves (the logged
     values only with ``logs``)."""
     th.set_num_threads(1)
+    if "implementation" in inspect.signature(CDSAC).parameters:  # the reference commit predates the choice
+        options = {"implementation": "eager", **options}
     model = CDSAC("MlpPolicy", env_id, learning_starts=learning_starts, seed=0, device="cpu", **options)
     logger = RecordingLogger()
     model.set_logger(logger)

@@ -21,6 +21,7 @@ HIDDEN = [32, 32]
 def filled_model(**kwargs) -> CDSAC:
     """C-DSAC on Pendulum with small networks and 300 uniformly random transitions in its buffer."""
     kwargs.setdefault("policy_kwargs", {"net_arch": {"pi": HIDDEN, "qf": HIDDEN}})
+    kwargs.setdefault("implementation", "eager")  # SB3's kernels, as SAC's (oneDNN's: test_cdsac_fast)
     model = CDSAC("MlpPolicy", "Pendulum-v1", learning_starts=10_000, seed=0, device="cpu", **kwargs)
     model.learn(300)  # collects only: learning starts later
     model.set_logger(RecordingLogger())

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from collections import deque
 from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
@@ -18,6 +19,7 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
+from agents import onednn
 from agents.cdsac.losses import cramer_gaussian_fast, cramer_gaussian_grid_unchecked
 from agents.cdsac.policies import (
     SIGMA_MAX,
@@ -132,6 +134,13 @@ class CDSAC(SAC):
         (Table 3.1: 15)
     :param psi_sample_size: How many recent (σ, Ψ) pairs of training batches to keep in
         :attr:`psi_samples` (0 keeps none)
+    :param implementation: Kernels of the dense layers (actor and critics, training and prediction):
+        ``"eager"``, PyTorch's own (its BLAS library: the step of the committed chapter 3 records), or
+        ``"onednn"``, the same arithmetic through oneDNN's matrix products (:mod:`agents.onednn`; faster
+        on a CPU, results equal to float32 rounding). ``None``: ``"onednn"`` on a CPU that has it,
+        ``"eager"`` elsewhere. A model saved before this option existed loads as ``"eager"``, so that a
+        run resumed from its checkpoint goes on with the kernels it started with. Not a hyperparameter:
+        the harness records it beside a job's config, outside its hash.
     :param use_sde: Whether to use generalized State Dependent Exploration (gSDE)
         instead of action noise exploration (default: False)
     :param sde_sample_freq: Sample a new noise matrix every n steps when using gSDE
@@ -188,6 +197,7 @@ class CDSAC(SAC):
         grid_points: int = 31,
         grid_bound: float = 15.0,
         psi_sample_size: int = 4096,
+        implementation: str | None = None,
         use_sde: bool = False,
         sde_sample_freq: int = -1,
         use_sde_at_warmup: bool = False,
@@ -256,9 +266,20 @@ class CDSAC(SAC):
         self.grid_bound = float(grid_bound)
         self.psi_sample_size = int(psi_sample_size)
         self._psi_samples: deque[th.Tensor] = deque()
+        if implementation is None:
+            # SB3's load() builds the model with _init_setup_model=False and then sets the saved
+            # attributes: a model saved without ``implementation`` keeps "eager", its kernels.
+            implementation = onednn.default_implementation(self.device) if _init_setup_model else "eager"
+        onednn.check_implementation(implementation, self.device)
+        self.implementation = implementation
 
         if _init_setup_model:
             self._setup_model()
+
+    @staticmethod
+    def default_implementation(device: th.device | str = "cpu") -> str:
+        """The ``implementation`` a new model on ``device`` gets when none is given."""
+        return onednn.default_implementation(th.device(device))
 
     def _setup_model(self) -> None:
         super()._setup_model()
@@ -269,6 +290,11 @@ class CDSAC(SAC):
                 cramer_gaussian_grid_unchecked, n_points=self.grid_points, bound=self.grid_bound
             )
         self._psi_samples = deque(maxlen=math.ceil(self.psi_sample_size / (PSI_ROWS_PER_STEP * self.critic.n_critics)))
+        if self.implementation == "onednn" and onednn.default_implementation(self.device) != "onednn":
+            # a model saved on a CPU, loaded onto another device: the same arithmetic in PyTorch's kernels
+            warnings.warn(f"implementation 'onednn' cannot run on {self.device}: using 'eager'", stacklevel=2)
+            self.implementation = "eager"
+        onednn.use_onednn(self.policy, self.implementation == "onednn")
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         # Switch to train mode (this affects batch norm / dropout)

@@ -24,6 +24,8 @@ from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import nn
 from torch.nn import functional as F
 
+from agents.onednn import stacked_linear
+
 #: Default standard-deviation bounds [σ_min, σ_max] of the return distributions (Table 3.1).
 SIGMA_MIN = 0.01
 SIGMA_MAX = 1000.0
@@ -61,6 +63,9 @@ class StackedLinear(nn.Module):
     :param out_features: output size of each layer
     """
 
+    #: Multiply through oneDNN (:func:`agents.onednn.stacked_linear`) rather than ``th.baddbmm``.
+    onednn = False
+
     def __init__(self, n_members: int, in_features: int, out_features: int):
         super().__init__()
         self.n_members = n_members
@@ -80,6 +85,8 @@ class StackedLinear(nn.Module):
     def forward(self, x: th.Tensor) -> th.Tensor:
         if x.dim() == 2:
             x = x.expand(self.n_members, *x.shape)
+        if self.onednn:
+            return stacked_linear(self.bias, x, self.weight)
         return th.baddbmm(self.bias, x, self.weight)
 
     def extra_repr(self) -> str:
