@@ -53,14 +53,20 @@ def assert_seed_fixes_parameters(parameters: Callable[[int], dict[str, th.Tensor
     assert not th.equal(first[differing], parameters(4)[differing])
 
 
-def assert_round_trip(model: BaseAlgorithm, path, attributes: Iterable[str], tensors: Iterable[str] = ()) -> BaseAlgorithm:
+def assert_round_trip(model: BaseAlgorithm, path, attributes: Iterable[str], tensors: Iterable[str] = (),
+                      env: Callable[[], gym.Env] = lambda: gym.make("Pendulum-v1")) -> BaseAlgorithm:
     """Save a trained ``model``, load it with its own class and check what a user relies on: the same
     deterministic actions, the same ``attributes``, every policy tensor and the algorithm's own ``tensors``
-    (attributes outside the policy) equal, and training that goes on from the loaded state. Returns the
-    loaded model for the algorithm's own checks."""
+    (attributes outside the policy) equal, and training that goes on from the loaded state (on a new
+    ``env()``). Returns the loaded model for the algorithm's own checks."""
     model.save(path)
     loaded = type(model).load(path)
-    obs = np.random.default_rng(0).normal(size=(16, *model.observation_space.shape)).astype(np.float32)
+    space = model.observation_space
+    if np.issubdtype(space.dtype, np.floating):
+        obs = np.random.default_rng(0).normal(size=(16, *space.shape)).astype(np.float32)
+    else:  # images: draws from the space itself
+        space.seed(0)
+        obs = np.stack([space.sample() for _ in range(16)])
     np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
     for key in attributes:
         assert getattr(loaded, key) == getattr(model, key), key
@@ -71,7 +77,7 @@ def assert_round_trip(model: BaseAlgorithm, path, attributes: Iterable[str], ten
     for key in tensors:
         assert th.equal(getattr(loaded, key), getattr(model, key)), key
     n_updates = model._n_updates
-    loaded.set_env(gym.make("Pendulum-v1"))
+    loaded.set_env(env())
     loaded.learn(60, reset_num_timesteps=False)
     assert loaded._n_updates > n_updates
     return loaded

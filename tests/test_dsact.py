@@ -125,6 +125,27 @@ def test_actor_alpha_and_targets_move_every_policy_delay_updates():
     assert (actor - target).abs().max() < (actor - small_model().actor.latent_pi[0].weight).abs().max()
 
 
+def test_tau_zero_freezes_the_targets_and_b():
+    """tau=0, valid for SB3's SAC (frozen targets): the target critics and actor keep their initial weights,
+    b (tau_b follows tau) keeps the first batch's mean σ, and the critics and actor still learn."""
+    model = small_model(tau=0.0, policy_delay=1, learning_starts=40)
+    initial = {name: p.detach().clone() for name, p in model.policy.named_parameters()}
+    seen = []
+    train = model.train
+
+    def spy(*args, **kwargs):
+        train(*args, **kwargs)
+        seen.append(model.running_std.clone())
+
+    model.train = spy
+    model.learn(60)
+    assert model.tau_b == 0.0 and len(seen) == 20
+    assert all(th.equal(b, seen[0]) for b in seen) and bool(th.isfinite(seen[0]).all())
+    for name, p in model.policy.named_parameters():
+        frozen = name.startswith(("critic_target.", "actor_target."))
+        assert th.equal(p, initial[name]) == frozen, name
+
+
 @pytest.mark.parametrize("options", [{}, {"ent_coef": 0.1}, {"ent_coef_learning_rate": None}], ids=["auto", "fixed", "shared-lr"])
 def test_save_load_round_trip(tmp_path, options):
     model = small_model(policy_delay=1, tau_b=0.05, clip_multiplier=2.5, epsilon_omega=0.2, epsilon_sigma=0.3,
@@ -162,7 +183,7 @@ def test_defaults_are_dsact_networks():
     [
         ({"policy_delay": 0}, "policy_delay must be an integer >= 1, got 0"),
         ({"policy_delay": 1.5}, "policy_delay must be an integer >= 1, got 1.5"),
-        ({"tau_b": 0.0}, "tau_b must be in (0, 1], got 0.0"),
+        ({"tau_b": -0.1}, "tau_b must be in [0, 1], got -0.1"),
         ({"clip_multiplier": -3.0}, "clip_multiplier must be positive, got -3.0"),
         ({"epsilon_omega": -0.1}, "epsilon_omega must be non-negative, got -0.1"),
         ({"epsilon_sigma": math.nan}, "epsilon_sigma must be non-negative, got nan"),

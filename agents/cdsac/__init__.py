@@ -2,11 +2,12 @@
 
 from agents.cdsac.cdsac import CDSAC, DivergenceError
 from agents.cdsac.losses import cramer_gaussian, cramer_gaussian_grid, cramer_gmm
-from agents.cdsac.policies import CDSACPolicy, Critic, MlpPolicy, MultiInputPolicy
+from agents.cdsac.policies import CDSACPolicy, CnnPolicy, Critic, MlpPolicy, MultiInputPolicy
 
 __all__ = [
     "CDSAC",
     "CDSACPolicy",
+    "CnnPolicy",
     "Critic",
     "DivergenceError",
     "MlpPolicy",

@@ -26,6 +26,7 @@ from agents.cdsac.policies import (
     SIGMA_MIN,
     Actor,
     CDSACPolicy,
+    CnnPolicy,
     Critic,
     MlpPolicy,
     MultiInputPolicy,
@@ -87,7 +88,7 @@ class CDSAC(SAC):
     :attr:`psi_samples` keeps recent (σ, Ψ) pairs. A non-finite loss raises :class:`DivergenceError`
     before any optimiser step on it.
 
-    :param policy: The policy model to use (MlpPolicy, MultiInputPolicy, ...)
+    :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, ...)
     :param env: The environment to learn from (if registered in Gym, can be str)
     :param learning_rate: learning rate for adam optimizer,
         the same learning rate will be used for all networks (Q-Values, Actor and Value function)
@@ -163,6 +164,7 @@ class CDSAC(SAC):
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
         "MlpPolicy": MlpPolicy,
+        "CnnPolicy": CnnPolicy,
         "MultiInputPolicy": MultiInputPolicy,
     }
     policy: CDSACPolicy

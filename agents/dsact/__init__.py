@@ -2,6 +2,6 @@
 
 from agents.dsact.dsact import DSACT
 from agents.dsact.losses import clipped_target, dsact_critic_loss, gaussian_nll
-from agents.dsact.policies import DSACTPolicy, MlpPolicy, MultiInputPolicy
+from agents.dsact.policies import CnnPolicy, DSACTPolicy, MlpPolicy, MultiInputPolicy
 
-__all__ = ["DSACT", "DSACTPolicy", "MlpPolicy", "MultiInputPolicy", "clipped_target", "dsact_critic_loss", "gaussian_nll"]
+__all__ = ["DSACT", "CnnPolicy", "DSACTPolicy", "MlpPolicy", "MultiInputPolicy", "clipped_target", "dsact_critic_loss", "gaussian_nll"]

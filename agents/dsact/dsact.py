@@ -17,7 +17,7 @@ from stable_baselines3.common.utils import get_parameters_by_name, polyak_update
 
 from agents.critic_estimates import smaller_critic_mean
 from agents.dsact.losses import dsact_critic_loss, gaussian_nll
-from agents.dsact.policies import Actor, Critic, DSACTPolicy, MlpPolicy, MultiInputPolicy
+from agents.dsact.policies import Actor, CnnPolicy, Critic, DSACTPolicy, MlpPolicy, MultiInputPolicy
 
 SelfDSACT = TypeVar("SelfDSACT", bound="DSACT")
 
@@ -75,7 +75,8 @@ class DSACT(OffPolicyAlgorithm):
         and its schedule, as SB3's SAC does
     :param policy_delay: the actor, α and the target networks are updated once every ``policy_delay``
         critic updates (DSAC-T: 2)
-    :param tau_b: the coefficient of the moving average b of the batch mean of σ (DSAC-T: τ)
+    :param tau_b: the coefficient of the moving average b of the batch mean of σ (DSAC-T: τ); 0 keeps b at
+        the first batch's value, as ``tau=0`` keeps the targets at their initial weights
     :param clip_multiplier: the random target is clipped to Q ± clip_multiplier · b (DSAC-T: 3)
     :param epsilon_omega: ε_ω of the gradient scale ω + ε_ω (DSAC-T: 0.1)
     :param epsilon_sigma: ε_σ of the likelihood gradient's denominators (DSAC-T: 0.1)
@@ -100,6 +101,7 @@ class DSACT(OffPolicyAlgorithm):
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
         "MlpPolicy": MlpPolicy,
+        "CnnPolicy": CnnPolicy,
         "MultiInputPolicy": MultiInputPolicy,
     }
     policy: DSACTPolicy
@@ -147,8 +149,9 @@ class DSACT(OffPolicyAlgorithm):
         if int(policy_delay) != policy_delay or policy_delay < 1:
             raise ValueError(f"policy_delay must be an integer >= 1, got {policy_delay!r}")
         tau_b = tau if tau_b is None else tau_b
-        if not 0.0 < tau_b <= 1.0:
-            raise ValueError(f"tau_b must be in (0, 1], got {tau_b!r}")
+        # 0, as SB3's SAC accepts tau = 0 (frozen targets): b then stays at the first batch's mean σ
+        if not 0.0 <= tau_b <= 1.0:
+            raise ValueError(f"tau_b must be in [0, 1], got {tau_b!r}")
         if not clip_multiplier > 0:
             raise ValueError(f"clip_multiplier must be positive, got {clip_multiplier!r}")
         for name, value in (("epsilon_omega", epsilon_omega), ("epsilon_sigma", epsilon_sigma)):

@@ -19,7 +19,7 @@ from typing import Any
 
 import torch as th
 from gymnasium import spaces
-from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, CombinedExtractor
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, CombinedExtractor, NatureCNN
 from stable_baselines3.common.type_aliases import Schedule
 from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import nn
@@ -98,4 +98,11 @@ class MultiInputPolicy(DSACTPolicy):
     """DSAC-T's policy for dictionary observations: :class:`DSACTPolicy` with ``CombinedExtractor``."""
 
     def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any):
+        super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)
+
+
+class CnnPolicy(DSACTPolicy):
+    """DSAC-T's policy for image observations: :class:`DSACTPolicy` with SB3's ``NatureCNN`` (as SAC's ``CnnPolicy``)."""
+
+    def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = NatureCNN, **kwargs: Any):
         super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)

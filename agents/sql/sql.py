@@ -16,7 +16,7 @@ from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
 from agents.sql.losses import soft_value, svgd_direction
-from agents.sql.policies import MlpPolicy, MultiInputPolicy, SamplingNetwork, SoftQNetwork, SQLPolicy
+from agents.sql.policies import CnnPolicy, MlpPolicy, MultiInputPolicy, SamplingNetwork, SoftQNetwork, SQLPolicy
 
 SelfSQL = TypeVar("SelfSQL", bound="SQL")
 
@@ -96,6 +96,7 @@ class SQL(OffPolicyAlgorithm):
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
         "MlpPolicy": MlpPolicy,
+        "CnnPolicy": CnnPolicy,
         "MultiInputPolicy": MultiInputPolicy,
     }
     policy: SQLPolicy
