@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import torch as th
 from torch import nn
+from torch.nn import functional as F
 
 #: The choices of :func:`check_implementation`: ``"eager"`` is PyTorch's own kernels (SB3's code as it
 #: is), ``"onednn"`` the dense products of this module.
@@ -116,14 +117,20 @@ class _StackedLinear(th.autograd.Function):
 
 
 def linear(x: th.Tensor, weight: th.Tensor, bias: th.Tensor | None) -> th.Tensor:
-    """``F.linear`` through oneDNN, for inputs of any leading shape."""
+    """``F.linear`` through oneDNN, for inputs of any leading shape; ``F.linear`` itself for fewer than
+    :data:`SMALL` rows (acting on one observation: oneDNN takes 4x as long there)."""
+    if x.numel() < SMALL * x.shape[-1]:
+        return F.linear(x, weight, bias)
     if x.dim() == 2:
         return _Linear.apply(x, weight, bias)
     return _Linear.apply(x.reshape(-1, x.shape[-1]), weight, bias).reshape(*x.shape[:-1], weight.shape[0])
 
 
 def stacked_linear(bias: th.Tensor, x: th.Tensor, weight: th.Tensor) -> th.Tensor:
-    """``th.baddbmm(bias, x, weight)`` through oneDNN (bias (n, 1, out), x (n, batch, in), weight (n, in, out))."""
+    """``th.baddbmm(bias, x, weight)`` through oneDNN (bias (n, 1, out), x (n, batch, in), weight (n, in, out));
+    ``th.baddbmm`` itself for fewer than :data:`SMALL` rows."""
+    if x.shape[1] < SMALL:
+        return th.baddbmm(bias, x, weight)
     return _StackedLinear.apply(bias, x, weight)
 
 

@@ -109,10 +109,10 @@ def check_against(function, reference, inputs: tuple[th.Tensor, ...], upstream: 
         close(got, want, f"{what}: gradient of input {i}")
 
 
-@pytest.mark.parametrize("shape", [(64, 3, 256), (64, 256, 255), (64, 255, 2), (5, 256, 256)], ids=str)
+@pytest.mark.parametrize("shape", [(64, 3, 256), (64, 256, 255), (64, 255, 2), (20, 256, 256), (1, 256, 256)], ids=str)
 def test_linear_and_stacked_linear_match_torch(shape):
     """Values and gradients of every input, against ``F.linear`` and ``th.baddbmm``, over the small-dimension
-    branches (few inputs, few outputs, few rows) and the oneDNN one."""
+    branches (few inputs, few outputs, few rows, one row: PyTorch's own functions) and the oneDNN one."""
     rows, inner, columns = shape
     generator = th.Generator().manual_seed(0)
 
