@@ -50,16 +50,17 @@ def _mm(a: th.Tensor, b_t: th.Tensor, bias: th.Tensor | None = None) -> th.Tenso
     """a @ b_t.T (+ bias): a (m, k), b_t (n, k).
 
     By oneDNN unless the output has few columns (a critic's (Q, σ) layer, an actor's mean) or the sum is
-    short (a first layer's few inputs): the BLAS library is then faster if it computes the transpose
-    b_t @ a.T, with b_t contiguous in the first case, as it comes in the second (measured: 10-25 µs
-    against 45-120 µs for the other layouts).
+    short (a first layer's few inputs), where the BLAS library is faster in the right layout: for few
+    columns as the transpose b_t @ a.T with b_t contiguous, for a short sum with both factors contiguous
+    (measured: 10-25 µs against 45-120 µs for the other layouts). The result is contiguous.
     """
-    if b_t.shape[0] < SMALL or a.shape[1] < SMALL or a.device.type != "cpu":
-        if b_t.shape[0] < SMALL:
-            b_t = b_t.contiguous()
-        if bias is None:
-            return th.mm(b_t, a.t()).t()
-        return th.addmm(bias.unsqueeze(1), b_t, a.t()).t()
+    if a.device.type != "cpu" or b_t.shape[0] < SMALL:
+        b_t = b_t.contiguous()
+        out = th.mm(b_t, a.t()) if bias is None else th.addmm(bias.unsqueeze(1), b_t, a.t())
+        return out.t().contiguous()
+    if a.shape[1] < SMALL:
+        a, b = a.contiguous(), b_t.t().contiguous()
+        return th.mm(a, b) if bias is None else th.addmm(bias, a, b)
     return th.ops.mkldnn._linear_pointwise(a, b_t, bias, "none", [], "")
 
 
