@@ -7,6 +7,10 @@ through ``torch.addmm``. The functions below are linear layers whose forward and
 all go through oneDNN, with autograd formulas of their own; the arithmetic is the same, only the order
 of the float32 sums inside each product differs (results agree to ~1e-6 relative).
 
+Why not ``torch.compile``: inductor's CPU code for the critic and actor losses' forward and backward
+passes (Hopper-v4, thesis networks, batch 256) measured 9.45 ms CPU against eager's 9.46, after 80 s of
+compilation; it keeps the matrix products, about three quarters of the step, in the same BLAS calls.
+
 ``backward(inputs=...)`` prunes the gradients nobody asked for (C-DSAC's actor loss flows through the
 critics without their weight gradients); a custom autograd function is called regardless, so each
 backward asks the engine (``_will_engine_execute_node``) which of its inputs' gradients it will use.
