@@ -361,6 +361,16 @@ def normalized_env(venv, options: dict[str, Any], stats: Path | None, training: 
     return env
 
 
+def _record_implementation(rec: Record, implementation: str) -> None:
+    """job.json's ``implementation`` set to the kernels the model really has: a checkpoint made before the
+    choice existed resumes as ``"eager"``, whatever a fresh model of the class would get."""
+    if not rec.job_path.exists():
+        return
+    meta = read_json(rec.job_path)
+    if isinstance(meta, dict) and meta.get("implementation") != implementation:
+        write_json_atomic(rec.job_path, {**meta, "implementation": implementation})
+
+
 def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
     """Train, evaluate and checkpoint one RL job; returns its final metrics."""
     # SB3 (and torch) are imported by the job, not by whoever imports the harness.
@@ -413,6 +423,7 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
             if stale.exists():
                 stale.unlink()
         model = cls(cfg["policy"], env, seed=job.seed, verbose=0, device="cpu", **kwargs)
+    _record_implementation(rec, getattr(model, "implementation", "eager"))
 
     remaining = cfg["total_timesteps"] - model.num_timesteps
     callback = _callback_class()(run)

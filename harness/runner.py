@@ -101,6 +101,8 @@ def run_job(job: Job | dict[str, Any], results_root: str | Path, data_dir: str |
         try:
             metrics = _kind_runner(job.kind)(job, rec, data_dir=data_dir)
             summary.update(status="done", metrics=metrics, error=None, traceback=None)
+            if "implementation" in metrics:  # the model's own, which a resumed checkpoint decides
+                summary["implementation"] = metrics["implementation"]
         except Exception as exc:  # the job's own failure: recorded, never raised
             summary.update(status="failed", metrics=None, error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())
         # ``wall_time_s`` is the job's whole time, earlier attempts it resumed from included (an RL job

@@ -9,6 +9,7 @@ from harness import aggregate
 from harness.algorithms import implementation_of
 from harness.config import jobs_for
 from harness.records import Record, read_json, write_json_atomic
+from harness.rl import STOP_HOOK_ENV
 from harness.runner import run_job
 
 
@@ -47,6 +48,23 @@ def test_job_json_and_summary_say_which_kernels_trained(tmp_path):
         assert read_json(rec.job_path)["implementation"] == expected
         summary = rec.summary()
         assert summary["implementation"] == expected and summary["config_hash"] == job.config_hash
+
+
+def test_a_resumed_job_records_the_kernels_of_its_checkpoint(tmp_path, monkeypatch):
+    """A job stopped after a checkpoint made with eager kernels and rerun with the default (the same record:
+    the choice is outside the hash) resumes eager, and job.json and the summary say so."""
+    job = cdsac_job()
+    config = {**job.config, "env_id": "Pendulum-v1", "env_entry_point": None, "checkpoint_freq": 200, "eval_freq": 200}
+    job = dataclasses.replace(job, env="Pendulum-v1", config=config)
+    monkeypatch.setenv(STOP_HOOK_ENV, "cdsac:200:raise")
+    first = run_job(with_hyperparams(job, implementation="eager"), tmp_path)
+    assert first["status"] == "failed"
+    monkeypatch.delenv(STOP_HOOK_ENV)
+    assert run_job(job, tmp_path)["status"] == "done"
+    rec = Record(job.record_dir(tmp_path))
+    summary = rec.summary()
+    assert summary["metrics"]["resumed_from_step"] == 200
+    assert read_json(rec.job_path)["implementation"] == summary["implementation"] == summary["metrics"]["implementation"] == "eager"
 
 
 def test_records_without_the_field_read_as_eager(tmp_path):
