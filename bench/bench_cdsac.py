@@ -393,11 +393,13 @@ def goals(env_id: str, results: dict[str, dict]) -> dict:
               f"(minimum {MIN_RATIO}x SAC), median of rounds: {ratio:.2f}x SAC, {floor_text}: {verdict}")
         if "sbx_sac" in results:
             to_sbx = cdsac["median_turn_ratio_to_sbx"]
-            goal.update(ratio_to_sbx=to_sbx, sbx_met=to_sbx >= 1.0)
+            cpu_to_sbx = cdsac["steps_per_cpu_s"] / results["sbx_sac"]["steps_per_cpu_s"]  # steadier on a busy machine
+            goal.update(ratio_to_sbx=to_sbx, cpu_ratio_to_sbx=cpu_to_sbx, sbx_met=to_sbx >= 1.0)
             eager = results.get("cdsac_eager")
             eager_text = "" if eager is None else f"; eager C-DSAC {eager['median_turn_ratio_to_sbx']:.2f}x SBX SAC"
             print(f"{env_id} goal: C-DSAC (closed) >= SBX SAC steps/s, median of rounds: {to_sbx:.2f}x SBX SAC "
-                  f"({cdsac['median_turn_ratio']:.2f}x SB3 SAC, {floor_text}){eager_text}: {'met' if to_sbx >= 1.0 else 'NOT MET'}")
+                  f"({cdsac['median_turn_ratio']:.2f}x SB3 SAC, {floor_text}){eager_text}; per CPU second {cpu_to_sbx:.2f}x: "
+                  f"{'met' if to_sbx >= 1.0 else 'NOT MET'}")
         if "cdsac_eager" in results:
             goal["speedup_over_eager"] = median_turn_ratio(cdsac, results["cdsac_eager"])
             print(f"{env_id}: C-DSAC (closed) with oneDNN kernels / eager, median of rounds: {goal['speedup_over_eager']:.2f}x")
