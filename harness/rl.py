@@ -408,6 +408,16 @@ def normalized_env(venv, options: dict[str, Any], stats: Path | None, training: 
     return env
 
 
+def _record_implementation(rec: Record, implementation: str) -> None:
+    """job.json's ``implementation`` set to the kernels the model really has: a checkpoint made before the
+    choice existed resumes as ``"eager"``, whatever a fresh model of the class would get."""
+    if not rec.job_path.exists():
+        return
+    meta = read_json(rec.job_path)
+    if isinstance(meta, dict) and meta.get("implementation") != implementation:
+        write_json_atomic(rec.job_path, {**meta, "implementation": implementation})
+
+
 def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
     """Train, evaluate and checkpoint one RL job; returns its final metrics."""
     # SB3 (and torch) are imported by the job, not by whoever imports the harness.
@@ -477,6 +487,7 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
             if stale.exists():
                 stale.unlink()
         model = cls(cfg["policy"], env, seed=job.seed, verbose=0, device="cpu", **kwargs)
+    _record_implementation(rec, getattr(model, "implementation", "eager"))
 
     remaining = cfg["total_timesteps"] - model.num_timesteps
     callback = _callback_class()(run)
@@ -508,6 +519,8 @@ def _finish(run: RLRun, model, env, steps: int, train_metrics: dict[str, float],
         # the runner adds it to this attempt's time for the summary's cumulative ``wall_time_s``
         "resumed_wall_time_s": float(run.wall_offset),
         "n_eval_points": len(run.rows),
+        # the kernels of this attempt's training ("eager" for classes without the choice)
+        "implementation": getattr(model, "implementation", "eager"),
     }
     n_final = cfg.get("final_eval_episodes", 0)
     if n_final and rec.best_model_path.exists():

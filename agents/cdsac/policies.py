@@ -18,11 +18,13 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.policies import BaseModel
 from stable_baselines3.common.preprocessing import get_action_dim
-from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, CombinedExtractor
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, CombinedExtractor, NatureCNN
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import nn
 from torch.nn import functional as F
+
+from agents.onednn import stacked_linear
 
 #: Default standard-deviation bounds [σ_min, σ_max] of the return distributions (Table 3.1).
 SIGMA_MIN = 0.01
@@ -61,6 +63,9 @@ class StackedLinear(nn.Module):
     :param out_features: output size of each layer
     """
 
+    #: Multiply through oneDNN (:func:`agents.onednn.stacked_linear`) rather than ``th.baddbmm``.
+    onednn = False
+
     def __init__(self, n_members: int, in_features: int, out_features: int):
         super().__init__()
         self.n_members = n_members
@@ -80,6 +85,8 @@ class StackedLinear(nn.Module):
     def forward(self, x: th.Tensor) -> th.Tensor:
         if x.dim() == 2:
             x = x.expand(self.n_members, *x.shape)
+        if self.onednn:
+            return stacked_linear(self.bias, x, self.weight)
         return th.baddbmm(self.bias, x, self.weight)
 
     def extra_repr(self) -> str:
@@ -245,4 +252,11 @@ class MultiInputPolicy(CDSACPolicy):
     """C-DSAC's policy for dictionary observations: :class:`CDSACPolicy` with ``CombinedExtractor``."""
 
     def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any):
+        super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)
+
+
+class CnnPolicy(CDSACPolicy):
+    """C-DSAC's policy for image observations: :class:`CDSACPolicy` with SB3's ``NatureCNN`` (as SAC's ``CnnPolicy``)."""
+
+    def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = NatureCNN, **kwargs: Any):
         super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)
