@@ -56,6 +56,7 @@ from harness.records import (
     fsync_dir,
     fsync_tree,
     read_csv,
+    read_json,
     write_csv_atomic,
     write_json_atomic,
 )
