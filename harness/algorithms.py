@@ -121,15 +121,44 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], where: str) -> Non
     if noise is not None:
         if not isinstance(noise, dict) or set(noise) - {"type", "sigma"} or noise.get("type") not in NOISE_TYPES:
             raise ConfigError(f"{where}: action_noise must be {{type: normal|ornstein-uhlenbeck, sigma: float}}, got {noise!r}")
+        if not _number_or_list(noise.get("sigma"), lambda v: v > 0):
+            raise ConfigError(f"{where}: action_noise.sigma must be a number > 0 or a list of them (one per action "
+                              f"dimension), got {noise.get('sigma')!r}")
+    log_std = (hyperparams.get("policy_kwargs") or {}).get("log_std_init")
+    if log_std is not None and not _number_or_list(log_std, lambda v: True):
+        raise ConfigError(f"{where}: policy_kwargs.log_std_init must be a number or a list of numbers (one per action "
+                          f"dimension), got {log_std!r}")
     act = (hyperparams.get("policy_kwargs") or {}).get("activation_fn")
     if act is not None and act not in ACTIVATIONS:
         raise unknown(f"activation_fn in {where}:", act, list(ACTIVATIONS))
 
 
+def _number_or_list(v: Any, ok: Callable[[float], bool]) -> bool:
+    """A number, or a non-empty list of numbers, each passing ``ok``."""
+    values = v if isinstance(v, list) else [v]
+    return bool(values) and all(_number(x) and ok(x) for x in values)
+
+
+def per_dimension(value: Any, action_dim: int, name: str) -> list[float]:
+    """A number or a list with one value per action dimension → ``action_dim`` floats (a list of another
+    length is an error naming both lengths)."""
+    if isinstance(value, list):
+        if len(value) != action_dim:
+            raise ConfigError(f"{name} has {len(value)} values {value!r}, but the env's action space has {action_dim} "
+                              f"dimensions: give one number, or one per dimension")
+        return [float(x) for x in value]
+    return [float(value)] * action_dim
+
+
 def build_kwargs(hyperparams: dict[str, Any], action_dim: int) -> dict[str, Any]:
-    """YAML hyperparameters → constructor keyword arguments (noise objects, activation classes, tuples)."""
+    """YAML hyperparameters → constructor keyword arguments (noise objects, activation classes, tuples).
+
+    Per action dimension (issue 37's H2): TD3's ``action_noise.sigma`` and PPO's
+    ``policy_kwargs.log_std_init`` may be lists with one value per action dimension; the list form of
+    ``log_std_init`` becomes a tensor, which SB3's Gaussian policy multiplies into its initial ``log_std``."""
     # torch and SB3 only when a job builds its model, not when a config is loaded.
     import numpy as np
+    import torch
     import torch.nn as nn
     from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
@@ -137,10 +166,14 @@ def build_kwargs(hyperparams: dict[str, Any], action_dim: int) -> dict[str, Any]
     noise = kwargs.pop("action_noise", None)
     if noise is not None:
         cls = NormalActionNoise if noise["type"] == "normal" else OrnsteinUhlenbeckActionNoise
-        kwargs["action_noise"] = cls(mean=np.zeros(action_dim), sigma=float(noise["sigma"]) * np.ones(action_dim))
+        sigma = np.array(per_dimension(noise["sigma"], action_dim, "action_noise.sigma"))
+        kwargs["action_noise"] = cls(mean=np.zeros(action_dim), sigma=sigma)
     policy_kwargs = kwargs.get("policy_kwargs")
     if policy_kwargs and "activation_fn" in policy_kwargs:
         policy_kwargs["activation_fn"] = getattr(nn, ACTIVATIONS[policy_kwargs["activation_fn"]])
+    if policy_kwargs and isinstance(policy_kwargs.get("log_std_init"), list):
+        values = per_dimension(policy_kwargs["log_std_init"], action_dim, "policy_kwargs.log_std_init")
+        policy_kwargs["log_std_init"] = torch.tensor(values, dtype=torch.float32)
     if isinstance(kwargs.get("train_freq"), list):
         kwargs["train_freq"] = tuple(kwargs["train_freq"])
     return kwargs

@@ -83,6 +83,8 @@ RL_PROFILE_KEYS: dict[str, str] = {
     "episode_info": "info keys to summarise at each evaluation's episode ends (numbers averaged, strings counted)",
     "eval_hooks": "analyses run at evaluations: ['module:function'], each fn(model, hook_ctx) -> {name: number}",
     "eval_hook_every": "run the eval_hooks at every n-th evaluation (default 1)",
+    "eval_env_kwargs": "env kwargs merged over the env's for the evaluation envs only (e.g. a training-only start)",
+    "normalize": "per-algorithm VecNormalize options merged over the algorithm's own: {algorithm: {option: value}}",
 }
 # What a profile of a task experiment (supervised learning, analyses: anything that is one Python
 # function per job) may say.
@@ -308,6 +310,9 @@ def _validate_rl_profile(where: str, budget: dict[str, Any], exp: dict[str, Any]
             import_object(h)
         except (ImportError, AttributeError) as exc:
             raise ConfigError(f"profile {where}: cannot import eval hook {h!r} ({exc})") from None
+    if not isinstance(budget.get("eval_env_kwargs", {}), dict):
+        raise ConfigError(f"profile {where}: eval_env_kwargs must be a mapping of env kwargs, got "
+                          f"{budget['eval_env_kwargs']!r}")
     every = budget.get("eval_hook_every", 1)
     if not isinstance(every, int) or isinstance(every, bool) or every <= 0:
         raise ConfigError(f"profile {where}: eval_hook_every must be a positive integer, got {every!r}")
@@ -323,6 +328,10 @@ def _validate_rl_profile(where: str, budget: dict[str, Any], exp: dict[str, Any]
         if name not in exp.get("algorithms", []):
             raise unknown(f"algorithm in hyperparams of profile {where}:", name, exp.get("algorithms", []))
         check_hyperparams(algos[name]["algo"], hp or {}, where=f"profile {where}, algorithm {name!r}")
+    for name, norm in (budget.get("normalize") or {}).items():
+        if name not in exp.get("algorithms", []):
+            raise unknown(f"algorithm in normalize of profile {where}:", name, exp.get("algorithms", []))
+        check_normalize(norm, where=f"profile {where}, algorithm {name!r}")
 
 
 def _check_seeds(where: str, seeds: Any) -> None:
@@ -446,14 +455,15 @@ def resolve_jobs(chapter_cfg: dict[str, Any], experiment: str, profile: str) -> 
                 "n_envs": budget.get("n_envs", 1),
                 "torch_threads": budget.get("torch_threads", 1),
             }
-            for key in ("episode_info", "eval_hooks", "eval_hook_every"):  # only when set, so other jobs keep their hashes
+            for key in ("episode_info", "eval_hooks", "eval_hook_every", "eval_env_kwargs"):  # only when set, so other jobs keep their hashes
                 if budget.get(key):
                     resolved[key] = copy.deepcopy(budget[key])
-            if spec.get("normalize"):  # likewise
+            normalize = {**copy.deepcopy(spec.get("normalize") or {}), **((budget.get("normalize") or {}).get(algo_name) or {})}
+            if normalize:  # likewise
                 if resolved.get("eval_hooks"):
                     raise ConfigError(f"experiment {experiment!r}: algorithm {algo_name!r} normalizes its observations, "
                                       f"but eval_hooks run the model on their own, unnormalized envs; drop one of the two")
-                resolved["normalize"] = copy.deepcopy(spec["normalize"])
+                resolved["normalize"] = normalize
             rates = dict(budget.get("estimated_steps_per_s") or {})
             for seed in seeds_of(budget):
                 jobs.append(Job(chapter, experiment, exp.get("kind", "rl"), algo_name, env_id, seed, profile, resolved, rates))

@@ -39,6 +39,7 @@ import numpy as np
 
 from harness import stopping
 from harness.algorithms import algorithm_class, build_kwargs, import_object
+from harness.config import merge_kwargs
 from harness.records import Record, read_csv, read_json, write_csv_atomic, write_json_atomic
 from harness.seeding import EVAL_SEED_OFFSET, seed_everything
 
@@ -56,6 +57,13 @@ BEST_NORMALIZE_FILE = "best_model_vecnormalize.pkl"
 def make_env(env_id: str, env_kwargs: dict[str, Any], max_episode_steps: int | None = None, entry_point: str | None = None):
     """One gymnasium env (not vectorised), for analyses that step an env themselves."""
     return _env_factory(env_id, env_kwargs, max_episode_steps, entry_point)()
+
+
+def eval_env_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The evaluation envs' kwargs: the job's ``env_kwargs`` with the profile's ``eval_env_kwargs`` merged
+    over them (e.g. a share of training resets from a grasped state switched off: evaluation always starts
+    where the task starts)."""
+    return merge_kwargs(cfg["env_kwargs"], cfg.get("eval_env_kwargs") or {})
 
 
 def _env_factory(env_id: str, env_kwargs: dict[str, Any], max_episode_steps: int | None, entry_point: str | None):
@@ -283,7 +291,7 @@ class RLRun:
             return {}
         cfg = self.cfg
         hook_ctx = {
-            "make_env": lambda: make_env(cfg["env_id"], cfg["env_kwargs"], cfg.get("max_episode_steps"), cfg.get("env_entry_point")),
+            "make_env": lambda: make_env(cfg["env_id"], eval_env_kwargs(cfg), cfg.get("max_episode_steps"), cfg.get("env_entry_point")),
             "seed": self.job.seed + 3 * EVAL_SEED_OFFSET + int(step),
             "step": int(step), "record": self.rec.path, "config": cfg,
         }
@@ -371,11 +379,12 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
     cls = algorithm_class(cfg["algo"])
     run = RLRun(job, rec)
     run.off_policy = issubclass(cls, OffPolicyAlgorithm)
-    def env_for(seed: int, n: int):
-        return make_vec_env(cfg["env_id"], cfg["env_kwargs"], seed, n, cfg.get("max_episode_steps"), cfg.get("env_entry_point"))
+    def env_for(seed: int, n: int, evaluation: bool = True):
+        kwargs = eval_env_kwargs(cfg) if evaluation else cfg["env_kwargs"]
+        return make_vec_env(cfg["env_id"], kwargs, seed, n, cfg.get("max_episode_steps"), cfg.get("env_entry_point"))
 
     latest = run.latest_checkpoint()
-    env = env_for(job.seed, cfg.get("n_envs", 1))
+    env = env_for(job.seed, cfg.get("n_envs", 1), evaluation=False)
     run.eval_env = env_for(job.seed + EVAL_SEED_OFFSET, 1)
     if run.normalized:
         env = normalized_env(env, cfg["normalize"], latest[0] / NORMALIZE_FILE if latest else None)

@@ -30,13 +30,20 @@ import numpy as np
 
 
 def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0, start_region: float = 1.0,
-        **env_kwargs) -> dict:
+        noise_dims: list[int] | None = None, **env_kwargs) -> dict:
     """The scripted policy over ``episodes`` episodes (episode k reset with seed ``seed + k``), with
     Gaussian noise of std ``noise`` on every action from a generator seeded with ``seed``: the same
-    seed gives the same draws at every noise level, scaled. ``env_kwargs`` go to the env (e.g. the
-    shaped reward's weights)."""
+    seed gives the same draws at every noise level, scaled. ``noise_dims`` (action indices) puts the
+    noise on those dimensions only (the draws of the others are made and dropped, so every choice of
+    dimensions sees the same draws). ``env_kwargs`` go to the env (e.g. the shaped reward's weights)."""
     if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not math.isfinite(noise) or noise < 0:
         raise ValueError(f"noise must be a finite number >= 0 (a standard deviation in action units), got {noise!r}")
+    mask = np.ones(7)
+    if noise_dims is not None:
+        if not noise_dims or not all(isinstance(i, int) and not isinstance(i, bool) and 0 <= i < 7 for i in noise_dims):
+            raise ValueError(f"noise_dims must be a non-empty list of action indices 0..6, got {noise_dims!r}")
+        mask = np.zeros(7)
+        mask[list(noise_dims)] = 1.0
     # imported here, not at the top: the harness imports this module to validate chapter 4's config, and
     # PyBullet prints its build banner when it loads
     from .pick_place import PandaPickPlaceWallIKEnv, scripted_ik_policy
@@ -53,7 +60,7 @@ def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0,
         while True:
             action = scripted_ik_policy(obs)
             if noise:
-                action = np.clip(action + noise * rng.standard_normal(action.shape), -1.0, 1.0)
+                action = np.clip(action + mask * noise * rng.standard_normal(action.shape), -1.0, 1.0)
             obs, r, terminated, truncated, info = env.step(action)
             total += r
             if terminated or truncated:
@@ -93,6 +100,38 @@ def noise_sweep(ctx) -> dict:
                      **{f"termination={k}": v for k, v in sorted(res["terminations"].items())}})
         ctx.progress(i + 1, len(levels))
     return {"levels": len(levels), "episodes_per_level": episodes, "start_region": float(ctx.dataset.get("start_region", 1.0))}
+
+
+#: the IK action's dimensions by what they command
+DIMENSION_GROUPS = {"position": [0, 1, 2], "orientation": [3, 4, 5], "gripper": [6]}
+
+
+def noise_dims_sweep(ctx) -> dict:
+    """Harness task (issue 37's H2): :func:`run` with the noise on one group of action dimensions at a
+    time (``params.groups``, names of :data:`DIMENSION_GROUPS`, or ``"all"``), at every level of
+    ``params.noise``, ``params.episodes`` episodes each, on the job's env settings: which dimensions the
+    solution's basin is narrow in. One curve row per (group, level); every row shares the episodes'
+    starts and draws."""
+    levels, episodes = ctx.params.get("noise"), ctx.params.get("episodes")
+    groups = ctx.params.get("groups") or [*DIMENSION_GROUPS, "all"]
+    bad = [g for g in groups if g not in DIMENSION_GROUPS and g != "all"]
+    if bad:
+        raise ValueError(f"params.groups: unknown group(s) {bad}; accepted: {', '.join([*DIMENSION_GROUPS, 'all'])}")
+    if not isinstance(levels, list) or not levels:
+        raise ValueError(f"params.noise must be a non-empty list of stds >= 0 (action units), got {levels!r}")
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"params.episodes must be a positive integer, got {episodes!r}")
+    seed = 1000 * ctx.seed
+    done = 0
+    for group in groups:
+        dims = list(range(7)) if group == "all" else DIMENSION_GROUPS[group]
+        for s in levels:
+            res = run(episodes, seed=seed, noise=s, noise_dims=dims, **ctx.dataset)
+            ctx.log_row({"group": group, "noise": float(s), "episodes": episodes, "success_rate": res["success_rate"],
+                         "lift_rate": res["lift_rate"], "mean_return": res["mean_return"]})
+            done += 1
+            ctx.progress(done, len(groups) * len(levels))
+    return {"groups": len(groups), "levels": len(levels), "episodes_per_level": episodes}
 
 
 def main(argv=None) -> int:

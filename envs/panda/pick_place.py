@@ -102,7 +102,8 @@ import pybullet_data
 from gymnasium import spaces
 
 from . import kinematics as K
-from .reward import ShapedReward, grasp_misalignment, transport_distance
+from .observation import OBSERVATIONS, observation_bounds, relative_observation
+from .reward import ShapedReward, StagedReward, grasp_misalignment, transport_distance
 from .scene import (
     ARM_FORCES,
     ARM_JOINTS,
@@ -128,7 +129,6 @@ from .scene import (
     IK_WORKSPACE_LOW,
     JOINT_DELTA,
     JOINT_MAX_MOVES,
-    OBS_SIZE,
     ROBOT_BASE,
     SETTLED_SPEED,
     TABLE_POSITION,
@@ -152,6 +152,7 @@ __all__ = [
     "PandaPickPlaceWallEnv",
     "PandaPickPlaceWallIKEnv",
     "ShapedReward",
+    "StagedReward",
     "transport_distance",
     "grasp_misalignment",
     "JointSmoothness",
@@ -171,8 +172,11 @@ __all__ = [
     "scripted_ik_policy",
 ]
 
+# moves of the scripted solution that a grasped start (PandaPickPlaceWallIKEnv's grasped_start) skips
+GRASPED_START_MOVES = 3
+
 # ---------------------------------------------------------------- rewards
-_REWARDS = ("naive", "shaped")
+_REWARDS = ("naive", "shaped", "staged")
 _STATIC_NAMES = ("table", "wall", "tray")
 
 
@@ -193,9 +197,12 @@ class _PandaPickPlaceScene(gym.Env):
     max_moves: int
 
     def __init__(self, reward: str = "naive", collision_penalty: float = 10.0, shaped: ShapedReward | None = None,
-                 start_region: float = 1.0, render_mode: str | None = None):
+                 start_region: float = 1.0, render_mode: str | None = None, observation: str = "euler",
+                 staged: StagedReward | None = None):
         if reward not in _REWARDS:
             raise ValueError(f"unknown reward {reward!r}; accepted: {', '.join(_REWARDS)}")
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"unknown observation {observation!r}; accepted: {', '.join(OBSERVATIONS)}")
         if not isinstance(collision_penalty, (int, float)) or not math.isfinite(collision_penalty) or collision_penalty < 0:
             raise ValueError(f"collision_penalty must be a finite number >= 0, got {collision_penalty!r}")
         if isinstance(shaped, dict):  # e.g. from a YAML config: the fields of ShapedReward
@@ -206,6 +213,14 @@ class _PandaPickPlaceScene(gym.Env):
             shaped = ShapedReward(**shaped)  # checks and converts each value
         if shaped is not None and not isinstance(shaped, ShapedReward):
             raise ValueError(f"shaped must be a ShapedReward or a mapping of its fields, got {type(shaped).__name__}")
+        if isinstance(staged, dict):
+            fields = set(StagedReward.__dataclass_fields__)
+            bad = sorted(set(staged) - fields)
+            if bad:
+                raise ValueError(f"unknown StagedReward field(s) {bad}; accepted: {', '.join(sorted(fields))}")
+            staged = StagedReward(**staged)
+        if staged is not None and not isinstance(staged, StagedReward):
+            raise ValueError(f"staged must be a StagedReward or a mapping of its fields, got {type(staged).__name__}")
         if isinstance(start_region, bool) or not isinstance(start_region, (int, float)) \
                 or not 0.0 <= start_region <= 1.0:
             raise ValueError(f"start_region must be a number in [0, 1] (1: the whole start region, 0: a fixed start at "
@@ -216,15 +231,13 @@ class _PandaPickPlaceScene(gym.Env):
         self.reward_type = reward
         self.collision_penalty = float(collision_penalty)
         self.shaped = shaped or ShapedReward()
+        self.staged = staged or StagedReward()
+        self.observation_kind = observation
         self.render_mode = render_mode
 
-        big = np.float32(1e3)
-        low = np.full(OBS_SIZE, -big, dtype=np.float32)
-        high = np.full(OBS_SIZE, big, dtype=np.float32)
-        low[0:7], high[0:7] = -2 * math.pi, 2 * math.pi
-        low[14], high[14] = 0.0, 0.1
-        low[30], high[30] = 0.0, float(self.max_moves)
+        low, high = observation_bounds(observation, self.max_moves)
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self._euler_low, self._euler_high = observation_bounds("euler", self.max_moves)
 
         self._cid = pybullet.connect(pybullet.DIRECT)
         self._build_scene()
@@ -304,12 +317,28 @@ class _PandaPickPlaceScene(gym.Env):
         pos, orn = pybullet.getBasePositionAndOrientation(self._cube, physicsClientId=self._cid)
         return np.array(pos), np.array(pybullet.getEulerFromQuaternion(orn))
 
-    def _observation(self) -> np.ndarray:
+    def euler_observation(self) -> np.ndarray:
+        """The ``"euler"`` observation (the default one) whatever ``observation`` the env gives: the
+        scripted and hand-written policies read it."""
         q, dq, width = self._joint_state()
         tcp = K.pose_vector(self._tcp_pose(q))
         cube_pos, cube_rpy = self._cube_pose()
         obs = np.concatenate([q, dq, [width], tcp, cube_pos, cube_rpy, TRAY_CENTER, [self._moves]])
+        return np.clip(obs, self._euler_low, self._euler_high).astype(np.float32)
+
+    def _observation(self) -> np.ndarray:
+        if self.observation_kind == "euler":
+            return self.euler_observation()
+        q, dq, width = self._joint_state()
+        pos, orn = pybullet.getBasePositionAndOrientation(self._cube, physicsClientId=self._cid)
+        rot = np.array(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        obs = relative_observation(q, dq, width, self._tcp_pose(q), pos, rot, self.grasp_flag(),
+                                   self._moves / self.max_moves)
         return np.clip(obs, self.observation_space.low, self.observation_space.high).astype(np.float32)
+
+    def grasp_flag(self) -> bool:
+        """Both fingers touch the cube (the ``"relative"`` observation's grasp entry)."""
+        return all(self._fingers_touch_cube())
 
     def _collided(self) -> str | None:
         """Name of a static object that an arm or gripper link touches (the base may touch the table).
@@ -408,6 +437,9 @@ class _PandaPickPlaceScene(gym.Env):
         self._d_tcp_cube = float(np.linalg.norm(tcp[:3, 3] - cube_pos))
         self._d_cube_tray = self._transport_distance(cube_pos)
         self._misalignment = grasp_misalignment(tcp, float(cube_rpy[2]))
+        if self.reward_type == "staged":
+            self._transport_start = transport_distance(cube_pos, "over_wall")
+            self._potential = self.staged.potential("reach", self._d_tcp_cube)
         return self._observation(), self._info(None)
 
     def _info(self, termination, **extra) -> dict:
@@ -468,6 +500,8 @@ class _PandaPickPlaceScene(gym.Env):
                 "goal": goal,
                 "moves": -self._moves * (1.0 - goal),
             }
+        elif self.reward_type == "staged":
+            terms = self._staged_terms(violation, success, path_length, held, d_tcp_cube, cube_pos)
         else:
             w = self.shaped
             # earlier collisions point at worse plans and cost more (Section 4.4, "critical rewards")
@@ -498,6 +532,32 @@ class _PandaPickPlaceScene(gym.Env):
                 terms["forfeit"] = -w.violation_forfeit * self._progress_paid
         self._d_tcp_cube, self._d_cube_tray, self._misalignment = d_tcp_cube, d_cube_tray, misalignment
         return float(sum(terms.values())), terms
+
+    def _stage(self, violation: bool, success: bool, held: bool) -> str:
+        if violation:
+            return "violation"
+        if success:
+            return "success"
+        if held:
+            return "held"
+        return "grip" if not self._gripper_open and self.grasp_flag() else "reach"
+
+    def _staged_terms(self, violation: bool, success: bool, path_length: float, held: bool, d_tcp_cube: float,
+                      cube_pos) -> dict:
+        """The staged reward's terms (:class:`StagedReward`): the change of the stage potential and the costs."""
+        w = self.staged
+        frac = (self._moves - 1) / max(self.max_moves - 1, 1)
+        collision = w.collision_early + (w.collision_late - w.collision_early) * frac
+        phi = w.potential(self._stage(violation, success, held), d_tcp_cube,
+                          transport_distance(cube_pos, "over_wall"), self._transport_start)
+        terms = {
+            "move_cost": -w.move_cost,
+            "effort": -w.effort_cost * path_length,
+            "collision": -collision if violation else 0.0,
+            "stage": phi - self._potential,
+        }
+        self._potential = phi
+        return terms
 
     def _check_action(self, action) -> np.ndarray:
         if self._terminal:
@@ -561,7 +621,12 @@ class PandaPickPlaceWallIKEnv(_PandaPickPlaceScene):
     max_moves = IK_MAX_MOVES
 
     def __init__(self, reward: str = "naive", ik_options: dict | None = None, joint_speed: float = IK_JOINT_SPEED,
-                 **kwargs):
+                 grasped_start: float = 0.0, **kwargs):
+        if isinstance(grasped_start, bool) or not isinstance(grasped_start, (int, float)) \
+                or not 0.0 <= grasped_start <= 1.0:
+            raise ValueError(f"grasped_start must be a share in [0, 1] (of the resets that start from the scripted "
+                             f"grasp), got {grasped_start!r}")
+        self.grasped_start = float(grasped_start)
         if isinstance(joint_speed, bool) or not isinstance(joint_speed, (int, float)) or not math.isfinite(joint_speed) \
                 or not 0 < joint_speed <= FRANKA_MIN_JOINT_SPEED:
             raise ValueError(f"joint_speed must lie in (0, {FRANKA_MIN_JOINT_SPEED}] rad/s (Franka's smallest joint "
@@ -580,6 +645,23 @@ class PandaPickPlaceWallIKEnv(_PandaPickPlaceScene):
             self.ik_options.update(ik_options)
         # fail on bad options now rather than in the middle of an episode
         next(K.ik_iterates(K.forward_kinematics(HOME), HOME, **self.ik_options))
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """The task's start; with ``grasped_start`` > 0 that share of the resets (drawn from the env's
+        random stream after the cube's start, and only then) goes on to the state the scripted solution
+        reaches after its first :data:`GRASPED_START_MOVES` moves (above the cube, grasp, lift above
+        the wall's height), with those moves counted and their rewards not paid: the episode is the rest
+        of a task episode. Should the scripted grasp fail, the reset falls back to a fresh task start."""
+        obs, info = super().reset(seed=seed, options=options)
+        if self.grasped_start and self.np_random.uniform() < self.grasped_start:
+            for _ in range(GRASPED_START_MOVES):
+                obs, _, terminated, truncated, _ = self.step(scripted_ik_policy(self.euler_observation()))
+                if terminated or truncated:
+                    break
+            if self._terminal or not self._cube_held():
+                return super().reset(options=options)
+            obs, info = self._observation(), self._info(None, grasped_start=True)
+        return obs, info
 
     def _drive_to(self, q_goal: np.ndarray, deadline: float) -> tuple[bool, bool]:
         """Move the joint targets to ``q_goal`` at ``joint_speed``; returns (collided, timed_out).

@@ -143,3 +143,72 @@ def transport_distance(cube_pos, path: str = "straight") -> float:
     r_a = math.hypot(wall_y - a[1], crest_z - a[2])
     r_b = math.hypot(b[1] - wall_y, crest_z - b[2])
     return math.hypot(b[0] - a[0], r_a + r_b)
+
+
+@dataclass(frozen=True)
+class StagedReward:
+    """Weights of the staged reward (issue 37's H3; ``reward="staged"``): Section 4.4's factors paid by
+    the *stage* the state is in, as robosuite's staged rewards (reach, grasp, lift, hover), rather than
+    by one-off bonuses that are kept whatever happens next.
+
+    Each state has a potential Φ (its stage's value):
+
+    - not gripped: ``reach * (1 - tanh(reach_scale * d))``, d the TCP-to-cube distance [m] (the
+      "ambivalent" distance term: it counts only in this stage);
+    - gripped (the gripper closed with both fingers on the cube, the cube on the table): ``grip``;
+    - held (gripped and off the table): from ``lift`` up to ``carry`` as the cube's distance to the tray,
+      measured along the shortest path over the wall (:func:`transport_distance`, ``"over_wall"``),
+      shrinks from its value at the episode's start to 0: ``lift + (carry - lift) * clip(1 - D / D0, 0, 1)``;
+    - the success state: ``success``.
+
+    A move is paid ``Φ(after) - Φ(before) - move_cost - effort_cost * (joint path length [rad])``, so an
+    episode's progress terms telescope to Φ(end) - Φ(start): losing a stage (dropping the cube) takes its
+    value back, and no stage pays twice. A move that ends in a violation (collision, move time-out) ends
+    in Φ = 0 and costs the collision penalty on top, falling linearly from ``collision_early`` at the
+    first move to ``collision_late`` at the last ("heavily penalized", harsher early than late,
+    Section 4.4): a crash keeps no progress, so every crash returns less than any episode that ends
+    without one, as long as the penalty exceeds the move costs of the moves the crash saves (checked:
+    ``collision_late > move_cost * 8``, the IK env's move budget). This is potential-based shaping (Ng,
+    Harada and Russell 1999) of the sparse reward "success minus collision".
+
+    Checks: every field a finite number >= 0, ``reach < grip < lift <= carry < success``.
+    """
+
+    move_cost: float = 0.1
+    effort_cost: float = 0.02
+    collision_early: float = 5.0
+    collision_late: float = 2.0
+    reach: float = 1.0
+    reach_scale: float = 10.0
+    grip: float = 2.0
+    lift: float = 3.0
+    carry: float = 7.0
+    success: float = 10.0
+
+    def __post_init__(self):
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise ValueError(f"StagedReward.{name} must be a finite number >= 0, got {value!r}")
+            object.__setattr__(self, name, float(value))
+        if not self.reach < self.grip < self.lift <= self.carry < self.success:
+            raise ValueError(f"StagedReward's stage values must rise with the stage, reach < grip < lift <= carry < "
+                             f"success; got {self.reach}, {self.grip}, {self.lift}, {self.carry}, {self.success}")
+        if min(self.collision_early, self.collision_late) <= 8 * self.move_cost:
+            raise ValueError(f"StagedReward's collision penalties ({self.collision_early}, {self.collision_late}) must "
+                             f"exceed 8 moves' cost (8 x {self.move_cost}), or a crash could save more than it costs")
+
+    def potential(self, stage: str, d_tcp_cube: float = 0.0, transport: float = 0.0, transport_start: float = 1.0) -> float:
+        """Φ of a state in ``stage`` (``"reach"``, ``"grip"``, ``"held"``, ``"success"`` or ``"violation"``)."""
+        if stage == "reach":
+            return self.reach * (1.0 - math.tanh(self.reach_scale * d_tcp_cube))
+        if stage == "grip":
+            return self.grip
+        if stage == "held":
+            share = 1.0 - transport / transport_start if transport_start > 0 else 1.0
+            return self.lift + (self.carry - self.lift) * min(1.0, max(0.0, share))
+        if stage == "success":
+            return self.success
+        if stage == "violation":
+            return 0.0
+        raise ValueError(f"unknown stage {stage!r}; accepted: reach, grip, held, success, violation")

@@ -15,12 +15,20 @@ from .scene import CUBE_HALF, TABLE_TOP, WALL_CENTER, WALL_SIZE, ik_action
 def scripted_ik_policy(obs) -> np.ndarray:
     """Eight hand-written moves through the RL-IK interface that solve the task.
 
-    Chooses the move from the "moves used" entry of the observation: above the
-    cube, down to it (then close), lift above the wall, over the wall, above the
-    tray, down into the tray (then open), up, and a last hold.
+    Chooses the move from the "moves used" entry of the observation (the default ``"euler"``
+    one, :mod:`envs.panda.observation`): above the cube, down to it (then close), lift above the
+    wall, over the wall, above the tray, down into the tray (then open), up, and a last hold.
     """
     obs = np.asarray(obs, dtype=float)
     move = int(round(obs[30]))
+    xyz, yaw_cmd, open_ = scripted_waypoints(obs)[min(move, 7)]
+    return ik_action(xyz, yaw=yaw_cmd, gripper_open=open_)
+
+
+def scripted_waypoints(obs) -> list[tuple[np.ndarray, float, bool]]:
+    """The scripted solution's eight moves as (TCP position, yaw, gripper open) from an ``"euler"``
+    observation (the cube's pose in it): the moves of :func:`scripted_ik_policy`."""
+    obs = np.asarray(obs, dtype=float)
     cube = obs[21:24]
     cube_yaw = obs[26]
     tray = obs[27:30]
@@ -39,5 +47,4 @@ def scripted_ik_policy(obs) -> np.ndarray:
         (np.array([tray[0], tray[1], safe_z]), 0.0, True),
         (np.array([tray[0], tray[1], safe_z]), 0.0, True),
     ]
-    xyz, yaw_cmd, open_ = waypoints[min(move, len(waypoints) - 1)]
-    return ik_action(xyz, yaw=yaw_cmd, gripper_open=open_)
+    return waypoints

@@ -65,6 +65,46 @@ envs:
     label: RL-IK, shaped reward, fixed start, transport measured over the wall, progress forfeited on a crash
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
     kwargs: {reward: shaped, start_region: 0.0, shaped: {transport_path: over_wall, violation_forfeit: 1.0}}
+  # Issue 37's root-cause experiments ("Why no agent learns the task" in the report). Every env below sets the
+  # new options explicitly; their defaults (observation: euler, reward as named, grasped_start: 0) are the
+  # behaviour of every env above. The claim arms' env (fixed start, transport over the wall) with:
+  # H1, the observation without a branch cut (envs/panda/observation.py: rotations as two columns, TCP->cube
+  # and cube->tray vectors, a grasp flag), for both envs so that a comparison of the two stays fair;
+  PandaPickPlaceWallIK-shaped-fixed-overwall-relative-v0:
+    label: RL-IK, shaped reward, fixed start, transport measured over the wall, relative observation
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: shaped, start_region: 0.0, observation: relative, shaped: {transport_path: over_wall}}
+  PandaPickPlaceWall-shaped-fixed-overwall-relative-v0:
+    label: joint control, shaped reward, fixed start, transport measured over the wall, relative observation
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
+    kwargs: {reward: shaped, start_region: 0.0, observation: relative, shaped: {move_cost: 0.002, transport_path: over_wall}}
+  # H3, the staged reward (envs/panda/reward.py: StagedReward, its default weights) in place of the shaped one
+  # (an algorithm's shaped-reward weights merged into these kwargs are not read under reward: staged);
+  PandaPickPlaceWallIK-staged-fixed-v0:
+    label: RL-IK, staged reward, fixed start
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: staged, start_region: 0.0}
+  # H1 and H3 together (the candidate default of the claim arms' rerun), for both envs; the joint env's move
+  # cost scaled by 8/400 as its shaped reward's (the staged terms telescope: per episode, not per step)
+  PandaPickPlaceWallIK-staged-v0:
+    label: RL-IK, staged reward
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: staged}
+  PandaPickPlaceWallIK-staged-fixed-relative-v0:
+    label: RL-IK, staged reward, fixed start, relative observation
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: staged, start_region: 0.0, observation: relative}
+  PandaPickPlaceWall-staged-fixed-relative-v0:
+    label: joint control, staged reward, fixed start, relative observation
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
+    kwargs: {reward: staged, start_region: 0.0, observation: relative, staged: {move_cost: 0.002}}
+  # H4, a separate reading and a departure from the thesis (never a default): half of the training resets
+  # start from the scripted grasp (cube held and lifted after three moves); the experiment's eval_env_kwargs
+  # set grasped_start back to 0, so every evaluation starts where the task starts.
+  PandaPickPlaceWallIK-shaped-fixed-overwall-grasped-v0:
+    label: RL-IK, shaped reward, fixed start, transport measured over the wall, half the training resets from a grasp (H4 reading)
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: shaped, start_region: 0.0, shaped: {transport_path: over_wall}, grasped_start: 0.5}
   # RL-IK with the naive reward of Section 2.1.4.2: r = col - d + I_goal - n (1 - I_goal), c = 10.
   PandaPickPlaceWallIK-naive-v0:
     label: RL-IK, naive reward
@@ -133,6 +173,24 @@ algorithms:
       solve the task. The levels span the searches' exploration: PPO-IK's initial std exp(log_std_init) in
       0.05-0.37, TD3-IK's action noise in 0.02-0.30.
     params: {noise: [0.0, 0.01, 0.02, 0.03, 0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.4], episodes: 50}
+  # Not learners either (issue 37): the scripted solution's noise put on one group of action dimensions at a
+  # time (H2), and the returns of hand-written policies that stop at, or crash at, each stage of the task (H3)
+  scripted_noise_dims:
+    entry: envs.panda.check_scripted:noise_dims_sweep
+    label: scripted solution with action noise on one group of dimensions
+    source: >-
+      Not in the thesis: envs.panda.check_scripted's policy with Gaussian noise of std S on the position, the
+      orientation or the gripper entries of every move only (the others exact), for which dimensions the
+      solution's basin is narrow in; the levels span PPO-IK's initial std (0.05-0.37 in the searches).
+    params: {noise: [0.05, 0.1, 0.15, 0.25, 0.35], episodes: 30, groups: [position, orientation, gripper, all]}
+  handwritten:
+    entry: envs.panda.handwritten:reward_order
+    label: hand-written policies that stop or crash at each stage
+    source: >-
+      Not in the thesis: envs.panda.handwritten's policies (the scripted solution cut short, held, or ending
+      in a crash at each stage), their returns under an env's reward; on a shaped-reward env with
+      ppo_ik_t25's weights (the claim arms' reward).
+    params: {starts: [0], shaped_of: ppo_ik_t25}
 
 # ---------------------------------------------------------------------------------------------------
 # Searches for settings that learn (issue 13), on seed 100 (never a reported seed): random search
@@ -509,3 +567,103 @@ experiments:
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [td3_joint_t00], seeds: [100], hyperparams: {td3_joint: {learning_starts: 128, batch_size: 32}}}
       medium: {<<: *quick, seeds: [100], n_eval_episodes: 10, total_timesteps: 28000, eval_freq: 3500, checkpoint_freq: 7000, estimated_steps_per_s: {td3_joint: 95}}
+
+  # ---------------------------------------------------------------------------------------------------
+  # Issue 37: why no agent learns the task. One experiment per hypothesis, on seeds no reported run uses
+  # (200-202), each with its rule written here before it ran (reproductions/ch4/why_no_learning.py computes
+  # the outcome from the records by these rules). The training arms are ppo_ik_t25 (the claim arms' PPO-IK
+  # setting) on the claim arms' task (fixed start, transport over the wall) with ONE change each, 4096 moves
+  # (a screening budget: 1/12 of a claim arm's), 8 evaluations of 3 episodes (a fixed start's deterministic
+  # episodes are all alike). Their baseline is the claim arm itself (ppo_ik, medium, 5 seeds x 49152 moves):
+  # no evaluation of it ever succeeds. Rule for a training arm (3 runs needed, else "not resolved"):
+  #   "learns the task" if at least 2 of its 3 seeds reach a success rate >= 0.5 in some evaluation
+  #   (the change suffices at 1/12 of the budget that the claim arm failed in);
+  #   else "lifts more, does not learn" if its mean lift rate over the last 3 evaluations exceeds the claim
+  #   arm's mean lift rate over its evaluations at or before 4096 moves;
+  #   else "not shown at this budget".
+  # H1: the observation (rotations as two columns, TCP->cube and cube->tray, grasp flag) with VecNormalize
+  # on the observations: the Euler roll of the top-down grasp jumps by 2 pi between moves.
+  why_observation:
+    kind: rl
+    description: "Issue 37 H1: ppo_ik_t25 on the claim arms' task with the relative observation (no branch cut) and VecNormalize on observations, 4096 moves"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-relative-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}, normalize: {ppo_ik_t25: {norm_obs: true}}}
+      medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 4096, eval_freq: 512, checkpoint_freq: 1024,
+               normalize: {ppo_ik_t25: {norm_obs: true}}, estimated_steps_per_s: {ppo_ik_t25: 12}}
+  # H2: exploration per dimension: the initial policy std 0.05 on position (log -3; the scripted solution
+  # with 0.05 position noise still succeeds half the time) and 0.37 on orientation and gripper (log -1,
+  # t25's -1.02 rounded); t25's std 0.36 on position is 11 / 17 / 9 cm in x / y / z.
+  why_exploration:
+    kind: rl
+    description: "Issue 37 H2: ppo_ik_t25 on the claim arms' task with an initial std 0.05 on position and 0.37 on orientation and gripper, 4096 moves"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: &per_dim_std {net_arch: {pi: [64, 64], vf: [64, 64]}, activation_fn: tanh, log_std_init: [-3.0, -3.0, -3.0, -1.0, -1.0, -1.0, -1.0]}}}}
+      medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 4096, eval_freq: 512, checkpoint_freq: 1024,
+               hyperparams: {ppo_ik_t25: {policy_kwargs: *per_dim_std}}, estimated_steps_per_s: {ppo_ik_t25: 12}}
+  # H2's cheap half, no learner: the scripted solution with the noise on one group of dimensions. Rule:
+  # "confirmed" (position is the narrow dimension) if at std 0.15, on both starts, position-only noise
+  # succeeds less than half as often as orientation-only noise and less than half as often as gripper-only
+  # noise; "ruled out" otherwise.
+  why_noise_dims:
+    kind: task
+    description: "Issue 37 H2: the scripted solution's success with Gaussian noise on the position, orientation or gripper entries only"
+    algorithms: [scripted_noise_dims]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0, PandaPickPlaceWallIK-shaped-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {seeds: 1, params: {scripted_noise_dims: {noise: [0.15], episodes: 2, groups: [position, gripper]}}, estimated_seconds: 3}
+      medium: {seeds: [200], estimated_seconds: 300}
+  # H3: the reward's geometry. (a) Returns of hand-written policies: rule "confirmed" (the claim arms'
+  # reward misranks the plateaus) if under ppo_ik_t25's weights the strict order success > carry over the
+  # tray and hold > carry over the wall and hold > grasp and hold > grip > hover > every crash fails on some
+  # start, and under the staged reward it holds on every start; "ruled out" if the claim arms' reward keeps
+  # it. (b) Training: ppo_ik_t25's hyperparameters on the staged reward, by the training arms' rule.
+  reward_order:
+    kind: task
+    description: "Issue 37 H3: returns of hand-written policies that stop or crash at each stage, under the claim arms' shaped reward (ppo_ik_t25's weights) and the staged reward"
+    algorithms: [handwritten]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0, PandaPickPlaceWallIK-staged-fixed-v0, PandaPickPlaceWallIK-shaped-v0, PandaPickPlaceWallIK-staged-v0]
+    thesis_ids: ["Fig 4.3", "Terminations"]
+    profiles:
+      smoke: {seeds: 1, envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-v0, PandaPickPlaceWallIK-staged-fixed-v0], estimated_seconds: 10}
+      medium: {seeds: [200], params: {handwritten: {starts: [0, 1, 2, 3, 4]}}, estimated_seconds: 60}
+  why_staged:
+    kind: rl
+    description: "Issue 37 H3: ppo_ik_t25's hyperparameters on the fixed start with the staged reward, 4096 moves"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-staged-fixed-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}}
+      medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 4096, eval_freq: 512, checkpoint_freq: 1024,
+               estimated_steps_per_s: {ppo_ik_t25: 12}}
+  # H4 (a separate reading, a departure from the thesis, never a default): half the training resets from the
+  # scripted grasp, every evaluation from the task's start (eval_env_kwargs). By the training arms' rule.
+  why_grasped_start:
+    kind: rl
+    description: "Issue 37 H4 (departure from the thesis): ppo_ik_t25 on the claim arms' task with half the training resets from the scripted grasp, evaluated from the task's start, 4096 moves"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-shaped-fixed-overwall-grasped-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2}}, eval_env_kwargs: {grasped_start: 0.0}}
+      medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 4096, eval_freq: 512, checkpoint_freq: 1024,
+               eval_env_kwargs: {grasped_start: 0.0}, estimated_steps_per_s: {ppo_ik_t25: 12}}
+  # H1 + H2 + H3 together (the candidate default for the claim arms' rerun, a faithful reading): the relative
+  # observation with VecNormalize, the per-dimension std and the staged reward. By the training arms' rule.
+  why_combined:
+    kind: rl
+    description: "Issue 37 H1+H2+H3: ppo_ik_t25's hyperparameters with the relative observation, VecNormalize, the per-dimension std and the staged reward, 4096 moves"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *per_dim_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}}
+      medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 4096, eval_freq: 512, checkpoint_freq: 1024,
+               hyperparams: {ppo_ik_t25: {policy_kwargs: *per_dim_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}, estimated_steps_per_s: {ppo_ik_t25: 12}}

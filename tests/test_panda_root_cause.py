@@ -1,0 +1,293 @@
+"""Issue 37's options for the pick-and-place task: the continuous observation (H1), the staged reward and
+the return order of hand-written policies (H3), per-dimension exploration (H2) and the grasped start (H4)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from envs.panda import kinematics as K
+from envs.panda.handwritten import CRASHES, ORDER, POLICIES, handwritten_action, run_episode
+from envs.panda.observation import RELATIVE_SIZE, TRAY_PLACE, relative_observation
+from envs.panda.pick_place import PandaPickPlaceWallEnv, PandaPickPlaceWallIKEnv, StagedReward, scripted_ik_policy
+from envs.panda.reward import transport_distance
+from harness.algorithms import build_kwargs, check_hyperparams
+from harness.errors import ConfigError
+
+# ppo_ik_t25's shaped-reward weights as the claim arms run them are read from the chapter config (not copied)
+START_SEEDS = (0, 3)  # a fixed start and one random start
+
+
+def _scripted_episode(env, seed):
+    """Observations (reset first) and grasp flags along the scripted solution's episode."""
+    obs, _ = env.reset(seed=seed)
+    observations, flags = [obs], [env.grasp_flag()]
+    while True:
+        obs, _, terminated, truncated, info = env.step(scripted_ik_policy(env.euler_observation()))
+        observations.append(obs)
+        flags.append(env.grasp_flag())
+        if terminated or truncated:
+            return np.array(observations), flags, info
+
+
+# ---------------------------------------------------------------- H1: the observation
+@pytest.mark.parametrize("start_region,seed", [(0.0, 0), (1.0, 3), (1.0, 7)])
+def test_relative_observation_has_no_branch_cut_along_the_scripted_solution(start_region, seed):
+    env = PandaPickPlaceWallIKEnv(reward="shaped", observation="relative", start_region=start_region)
+    obs, _, info = _scripted_episode(env, seed)
+    env.close()
+    assert info["termination"] == "success"
+    assert obs.shape[1] == RELATIVE_SIZE
+    jumps = np.abs(np.diff(obs, axis=0))
+    assert jumps.max() < math.pi, f"entry {np.unravel_index(jumps.argmax(), jumps.shape)[1]} jumps by {jumps.max():.3f}"
+    # the default observation, on the same episode, does jump by 2 pi (its TCP roll at the top-down grasp)
+    env = PandaPickPlaceWallIKEnv(reward="shaped", start_region=start_region)
+    euler, _, _ = _scripted_episode(env, seed)
+    env.close()
+    assert np.abs(np.diff(euler, axis=0)).max() > 1.9 * math.pi
+
+
+def _pose(rpy, xyz=(0.5, -0.2, 0.7)):
+    return K.pose_matrix(np.concatenate([xyz, rpy]))
+
+
+@pytest.mark.parametrize("rpy", [(math.pi, 0.0, 0.0), (math.pi, 0.0, 0.7), (-math.pi + 1e-4, 0.2, -2.0)])
+def test_a_small_change_of_the_tcp_pose_changes_the_relative_observation_a_little(rpy):
+    state = dict(q=np.zeros(7), dq=np.zeros(7), width=0.04, cube_pos=np.array([0.5, -0.22, 0.65]),
+                 cube_rotation=np.eye(3), grasp=False, moves_share=0.25)
+    base = relative_observation(tcp=_pose(rpy), **state)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        d = rng.standard_normal(6)
+        d *= 1e-3 / np.abs(d).max()  # every angle and position changes by at most 1e-3 (rad, m)
+        moved = relative_observation(tcp=_pose(np.asarray(rpy) + d[3:], np.array([0.5, -0.2, 0.7]) + d[:3]), **state)
+        assert np.abs(moved - base).max() < 1e-2
+    # the Euler angles of the same pose jump: roll = pi + 1e-3 reads as -pi + 1e-3
+    tilted = K.pose_vector(_pose((math.pi + 1e-3, 0.0, 0.0)))
+    assert abs(tilted[3] - K.pose_vector(_pose((math.pi - 1e-3, 0.0, 0.0)))[3]) > 6.0
+
+
+def test_relative_observation_layout_against_the_state():
+    tcp = _pose((math.pi, 0.0, 0.3))
+    cube, rot = np.array([0.45, -0.2, 0.65]), K.pose_matrix([0, 0, 0, 0, 0, 0.4])[:3, :3]
+    obs = relative_observation(np.arange(7.0), -np.arange(7.0), 0.03, tcp, cube, rot, True, 0.5)
+    assert obs.shape == (RELATIVE_SIZE,)
+    np.testing.assert_allclose(obs[15:18], tcp[:3, 3])
+    np.testing.assert_allclose(obs[18:24], np.concatenate([tcp[:3, 0], tcp[:3, 1]]))
+    np.testing.assert_allclose(obs[27:33], [math.cos(0.4), math.sin(0.4), 0, -math.sin(0.4), math.cos(0.4), 0], atol=1e-12)
+    np.testing.assert_allclose(obs[33:36], cube - tcp[:3, 3])
+    np.testing.assert_allclose(obs[36:39], TRAY_PLACE - cube)
+    assert obs[39] == 1.0 and obs[40] == 0.5
+
+
+def test_grasp_flag_is_one_while_held_and_zero_on_the_table():
+    env = PandaPickPlaceWallIKEnv(reward="shaped", observation="relative", start_region=0.0)
+    obs, flags, info = _scripted_episode(env, 0)
+    env.close()
+    # reset, above the cube, closed on it, lifted, over the wall, above the tray, released in the tray
+    assert flags[:7] == [False, False, True, True, True, True, False]
+    np.testing.assert_array_equal(obs[:7, 39], [0, 0, 1, 1, 1, 1, 0])
+    assert info["termination"] == "success"
+
+
+@pytest.mark.parametrize("cls", [PandaPickPlaceWallEnv, PandaPickPlaceWallIKEnv])
+def test_both_envs_offer_the_relative_observation_and_keep_the_default(cls):
+    env = cls(reward="shaped", observation="relative")
+    obs, _ = env.reset(seed=1)
+    assert env.observation_space.shape == (RELATIVE_SIZE,) and env.observation_space.contains(obs)
+    assert obs[39] == 0.0 and obs[40] == 0.0
+    obs, *_ = env.step(env.action_space.sample() * 0)
+    assert env.observation_space.contains(obs) and obs[40] == pytest.approx(1 / env.max_moves)
+    env.close()
+    default = cls(reward="shaped")
+    obs, _ = default.reset(seed=1)
+    np.testing.assert_array_equal(obs, default.euler_observation())
+    assert obs.shape == (31,)
+    default.close()
+    with pytest.raises(ValueError, match="unknown observation 'polar'"):
+        cls(observation="polar")
+
+
+# ---------------------------------------------------------------- H3: the staged reward and the return order
+def _returns(env, seed) -> dict[str, dict]:
+    return {name: run_episode(env, name, seed) for name in POLICIES}
+
+
+@pytest.mark.parametrize("seed,start_region", [(0, 0.0), (3, 1.0)])
+def test_staged_reward_ranks_the_hand_written_policies_in_the_task_order(seed, start_region):
+    env = PandaPickPlaceWallIKEnv(reward="staged", start_region=start_region)
+    out = _returns(env, seed)
+    env.close()
+    assert out["success"]["termination"] == "success"
+    for name in CRASHES:
+        assert out[name]["termination"] == "collision", name
+    for name in ORDER[1:]:
+        assert out[name]["termination"] == "move_limit", name
+    stops = [out[name]["return"] for name in ORDER]
+    assert all(a > b for a, b in zip(stops, stops[1:])), dict(zip(ORDER, stops))
+    assert max(out[name]["return"] for name in CRASHES) < stops[-1]
+
+
+def test_staged_reward_telescopes_to_the_end_stage_minus_the_start_stage():
+    w = StagedReward()
+    env = PandaPickPlaceWallIKEnv(reward="staged", start_region=0.0)
+    obs, _ = env.reset(seed=0)
+    # the start's potential from the state, independently: TCP-to-cube distance of the reset pose
+    tcp = K.pose_vector(env._tcp_pose(np.asarray(obs[:7], dtype=float)))[:3]
+    d0 = float(np.linalg.norm(tcp - obs[21:24]))
+    stage, costs, last = 0.0, 0.0, None
+    while True:
+        obs, r, terminated, truncated, info = env.step(scripted_ik_policy(env.euler_observation()))
+        t = info["reward_terms"]
+        assert r == pytest.approx(sum(t.values()))
+        stage += t["stage"]
+        costs += t["move_cost"] + t["effort"]
+        last = info
+        if terminated or truncated:
+            break
+    env.close()
+    assert last["termination"] == "success"
+    assert stage == pytest.approx(w.success - w.reach * (1 - math.tanh(w.reach_scale * d0)), abs=1e-3)
+    assert costs < 0
+
+
+def test_staged_held_potential_rises_with_transport_over_the_wall():
+    w = StagedReward()
+    start = transport_distance([0.5, -0.225, 0.65], "over_wall")
+    lifted = transport_distance([0.5, -0.225, 0.95], "over_wall")
+    assert w.potential("held", transport=start, transport_start=start) == w.lift
+    assert w.lift < w.potential("held", transport=lifted, transport_start=start) < w.carry
+    assert w.potential("held", transport=0.0, transport_start=start) == w.carry
+    assert w.potential("violation") == 0.0 and w.potential("success") == w.success
+
+
+@pytest.mark.parametrize("bad,match", [
+    ({"grip": 0.5}, "must rise with the stage"),
+    ({"carry": 20.0}, "must rise with the stage"),
+    ({"collision_late": 0.5}, "exceed 8 moves' cost"),
+    ({"move_cost": -1.0}, "finite number >= 0"),
+    ({"reach": float("nan")}, "finite number >= 0"),
+])
+def test_staged_reward_rejects_bad_weights(bad, match):
+    with pytest.raises(ValueError, match=match):
+        StagedReward(**bad)
+    with pytest.raises(ValueError, match="unknown StagedReward field"):
+        PandaPickPlaceWallIKEnv(reward="staged", staged={"bonus": 1.0})
+
+
+def test_hand_written_policy_rejects_unknown_names():
+    with pytest.raises(ValueError, match="unknown hand-written policy 'dance'"):
+        handwritten_action("dance", np.zeros(31))
+
+
+def test_reward_order_task_logs_one_row_a_policy_and_reward(tmp_path):
+    from harness.config import jobs_for
+    from harness.records import Record, read_csv
+    from harness.task import run_task_job
+
+    _, jobs = jobs_for("ch4/reward_order", "smoke")
+    assert {j.env for j in jobs} == {"PandaPickPlaceWallIK-shaped-fixed-overwall-v0", "PandaPickPlaceWallIK-staged-fixed-v0"}
+    for job in jobs:
+        rec = Record(tmp_path / job.name)
+        rec.path.mkdir(parents=True)
+        metrics = run_task_job(job, rec)
+        rows = read_csv(rec.curve_path)
+        assert [r["policy"] for r in rows] == list(POLICIES)
+        assert metrics["policies"] == len(POLICIES)
+        staged = job.config["dataset"]["reward"] == "staged"
+        assert metrics["strict_order"] == staged  # the staged reward keeps the order, the claim arms' reward breaks it
+
+
+# ---------------------------------------------------------------- H2: exploration per action dimension
+def test_ppo_log_std_init_per_dimension_round_trips(tmp_path):
+    from stable_baselines3 import PPO
+
+    values = [-2.3, -2.3, -2.3, -1.0, -1.0, -1.0, -0.5]
+    hp = {"n_steps": 8, "batch_size": 8, "policy_kwargs": {"log_std_init": values}}
+    check_hyperparams("ppo", hp, where="test")
+    env = PandaPickPlaceWallIKEnv(reward="shaped")
+    model = PPO("MlpPolicy", env, seed=0, device="cpu", **build_kwargs(hp, 7))
+    np.testing.assert_allclose(model.policy.log_std.detach().numpy(), values, rtol=1e-6)
+    model.save(tmp_path / "m.zip")
+    loaded = PPO.load(tmp_path / "m.zip", device="cpu")
+    np.testing.assert_allclose(loaded.policy.log_std.detach().numpy(), values, rtol=1e-6)
+    # a scalar keeps SB3's behaviour: every dimension alike
+    scalar = PPO("MlpPolicy", env, seed=0, device="cpu", **build_kwargs({"policy_kwargs": {"log_std_init": -1.0}}, 7))
+    np.testing.assert_allclose(scalar.policy.log_std.detach().numpy(), [-1.0] * 7)
+    env.close()
+
+
+def test_td3_action_noise_per_dimension():
+    sigma = [0.05, 0.05, 0.05, 0.2, 0.2, 0.2, 0.3]
+    kw = build_kwargs({"action_noise": {"type": "normal", "sigma": sigma}}, 7)
+    np.testing.assert_allclose(kw["action_noise"]._sigma, sigma)
+    draws = np.array([kw["action_noise"]() for _ in range(4000)])
+    np.testing.assert_allclose(draws.std(axis=0), sigma, rtol=0.1)
+    np.testing.assert_allclose(build_kwargs({"action_noise": {"type": "normal", "sigma": 0.1}}, 3)["action_noise"]._sigma, [0.1] * 3)
+
+
+@pytest.mark.parametrize("hp,match", [
+    ({"action_noise": {"type": "normal", "sigma": [0.1, -0.1]}}, "sigma must be a number > 0 or a list"),
+    ({"action_noise": {"type": "normal", "sigma": []}}, "sigma must be a number > 0 or a list"),
+    ({"policy_kwargs": {"log_std_init": ["a"]}}, "log_std_init must be a number or a list"),
+])
+def test_per_dimension_values_are_checked_when_the_config_loads(hp, match):
+    algo = "td3" if "action_noise" in hp else "ppo"
+    with pytest.raises(ConfigError, match=match):
+        check_hyperparams(algo, hp, where="test")
+
+
+def test_per_dimension_list_of_the_wrong_length_names_both_lengths():
+    with pytest.raises(ConfigError, match="has 2 values .* 7 dimensions"):
+        build_kwargs({"policy_kwargs": {"log_std_init": [-1.0, -2.0]}}, 7)
+    with pytest.raises(ConfigError, match="has 3 values .* 7 dimensions"):
+        build_kwargs({"action_noise": {"type": "normal", "sigma": [0.1, 0.1, 0.1]}}, 7)
+
+
+# ---------------------------------------------------------------- H4: resets from a grasped state
+def test_grasped_start_begins_with_the_cube_held_after_three_moves():
+    env = PandaPickPlaceWallIKEnv(reward="shaped", grasped_start=1.0, observation="relative", start_region=0.0)
+    obs, info = env.reset(seed=0)
+    assert info["grasped_start"] and info["moves"] == 3 and env._cube_held()
+    assert obs[39] == 1.0 and obs[40] == pytest.approx(3 / 8)
+    # the rest of the scripted solution finishes the task from there
+    while True:
+        obs, _, terminated, truncated, info = env.step(scripted_ik_policy(env.euler_observation()))
+        if terminated or truncated:
+            break
+    assert info["termination"] == "success" and info["moves"] == 6
+    env.close()
+
+
+def test_grasped_start_zero_keeps_the_task_start_and_its_random_stream():
+    a = PandaPickPlaceWallIKEnv(reward="shaped", grasped_start=0.0)
+    b = PandaPickPlaceWallIKEnv(reward="shaped")
+    for seed in (0, 1):
+        np.testing.assert_array_equal(a.reset(seed=seed)[0], b.reset(seed=seed)[0])
+    a.close()
+    b.close()
+    half = PandaPickPlaceWallIKEnv(reward="shaped", grasped_start=0.5)
+    half.reset(seed=0)
+    starts = [half.reset()[1].get("grasped_start", False) for _ in range(12)]
+    half.close()
+    assert 0 < sum(starts) < 12
+    with pytest.raises(ValueError, match="grasped_start must be a share in"):
+        PandaPickPlaceWallIKEnv(grasped_start=1.5)
+
+
+def test_eval_env_kwargs_reach_only_the_evaluation_envs():
+    from harness.config import jobs_for
+    from harness.rl import eval_env_kwargs
+
+    _, jobs = jobs_for("ch4/why_grasped_start", "smoke")
+    cfg = jobs[0].config
+    assert cfg["env_kwargs"]["grasped_start"] > 0
+    assert eval_env_kwargs(cfg)["grasped_start"] == 0.0
+    assert {k: v for k, v in eval_env_kwargs(cfg).items() if k != "grasped_start"} == \
+        {k: v for k, v in cfg["env_kwargs"].items() if k != "grasped_start"}
+    # a job without the key evaluates on its training env's kwargs
+    _, plain = jobs_for("ch4/ppo_ik", "smoke")
+    assert "eval_env_kwargs" not in plain[0].config
+    assert eval_env_kwargs(plain[0].config) == plain[0].config["env_kwargs"]
