@@ -18,6 +18,9 @@ rollout boundary and stops there (:mod:`harness.stopping`), so a resume loses no
 trained. A request that comes during the last rollout leaves a checkpoint at the final step, and the
 job goes on to its final evaluation.
 
+A profile's ``eval_env_kwargs`` are merged over the env kwargs of the evaluation envs only (e.g. a
+training-only start switched off, so that every evaluation starts where the task starts).
+
 An algorithm with ``normalize`` (VecNormalize options) trains on a ``VecNormalize``-wrapped env; the
 evaluation env normalises observations with the training env's statistics, copied before every
 evaluation, and never its rewards (returns are the env's own). The statistics are saved with every

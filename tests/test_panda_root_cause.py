@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from envs.panda import kinematics as K
@@ -291,3 +292,45 @@ def test_eval_env_kwargs_reach_only_the_evaluation_envs():
     _, plain = jobs_for("ch4/ppo_ik", "smoke")
     assert "eval_env_kwargs" not in plain[0].config
     assert eval_env_kwargs(plain[0].config) == plain[0].config["env_kwargs"]
+
+
+# ---------------------------------------------------------------- the report section's rules
+def _arm_curve(successes: list[list[float]], lifts: list[list[float]]) -> pd.DataFrame:
+    rows = []
+    for seed, (ss, ls) in enumerate(zip(successes, lifts)):
+        for i, (s, lift) in enumerate(zip(ss, ls)):
+            rows.append({"seed": 200 + seed, "step": 512 * (i + 1), "eval_is_success": s, "eval_cube_lifted": lift,
+                         "eval_return_mean": 10 * s + lift})
+    return pd.DataFrame(rows)
+
+
+def test_training_arm_rule():
+    from reproductions.ch4.why_no_learning import arm_stats, training_outcome
+
+    learns = arm_stats(_arm_curve([[0, 0, 1, 0], [0, 0.5, 0, 0], [0, 0, 0, 0]], [[1] * 4] * 3))
+    assert learns["reached"] == 2 and learns["runs"] == 3
+    assert training_outcome(learns, base_lift=1.0) == "**learns the task**"
+    lifts = arm_stats(_arm_curve([[0, 0, 1, 0], [0] * 4, [0] * 4], [[0, 1, 1, 1], [0, 0, 0, 1], [0, 0, 0, 0]]))
+    assert lifts["lift_last"] == pytest.approx((1 + 1 / 3 + 0) / 3)
+    assert training_outcome(lifts, base_lift=0.2) == "**lifts more, does not learn**"
+    assert training_outcome(lifts, base_lift=0.5) == "**not shown at this budget**"
+    two = arm_stats(_arm_curve([[1, 1], [1, 1]], [[1, 1], [1, 1]]))
+    assert training_outcome(two, base_lift=0.0).startswith("**not resolved**")
+    assert training_outcome(None, base_lift=0.0).startswith("**not run yet**")
+    # a budget keeps only the evaluations at or before it
+    early = arm_stats(_arm_curve([[0, 0, 1, 1]] * 3, [[0, 0, 1, 1]] * 3), budget=1024)
+    assert early["reached"] == 0 and early["moves"] == 1024
+
+
+def test_noise_dims_rule():
+    from reproductions.ch4.why_no_learning import NOISE_LEVEL, noise_dims_outcome
+
+    def rows(env, pos, ori, grip):
+        return [{"env": env, "noise": NOISE_LEVEL, "group": g, "success_rate": r}
+                for g, r in (("position", pos), ("orientation", ori), ("gripper", grip))]
+
+    narrow = pd.DataFrame(rows("a", 0.1, 0.9, 1.0) + rows("b", 0.0, 0.5, 0.8))
+    assert noise_dims_outcome(narrow, {})[0] == "**confirmed**"
+    wide = pd.DataFrame(rows("a", 0.1, 0.9, 1.0) + rows("b", 0.3, 0.5, 0.8))
+    assert noise_dims_outcome(wide, {})[0] == "**ruled out**"
+    assert noise_dims_outcome(pd.DataFrame(rows("a", 0.1, 0.9, 1.0)), {})[0].startswith("**not resolved**")

@@ -6,7 +6,8 @@ Importing this package registers two gymnasium environments (see
 * ``PandaPickPlaceWall-v0``: joint-position control.
 * ``PandaPickPlaceWallIK-v0``: RL-IK, one action = one target pose reached by the LM iterates.
 
-Both take ``reward="naive"`` (Section 2.1.4.2, default) or ``reward="shaped"`` (Section 4.4).
+Both take ``reward="naive"`` (Section 2.1.4.2, default), ``reward="shaped"`` (Section 4.4) or
+``reward="staged"`` (Section 4.4 read by stages), and ``observation="euler"`` (default) or ``"relative"``.
 """
 
 import gymnasium as gym

@@ -65,8 +65,17 @@ decision rate, from the joint state at reset on; ``joint_mean_sq_jerk_20hz`` and
 physics steps (20 Hz, the joint env's control rate), which see the commanded
 sequence of positions but not how the position servo snaps to each new target.
 
-Observation (31 float32): joint positions (7), joint velocities (7), gripper
-width (1), TCP pose (6), cube pose (6), tray position (3), moves used (1).
+Observation (``observation=`` keyword, :mod:`envs.panda.observation`): ``"euler"`` (the default),
+31 float32: joint positions (7), joint velocities (7), gripper width (1), TCP pose (6), cube pose
+(6), tray position (3), moves used (1); its Euler roll wraps at the top-down grasp (roll = +-pi).
+``"relative"`` (41 float32): the same state with rotations as their first two columns (no branch
+cut), the TCP-to-cube and cube-to-tray vectors, a grasp flag (both fingers on the cube) and the share
+of the move budget used. ``euler_observation()`` gives the default one whatever the option (the
+scripted and hand-written policies read it).
+
+Training-only start (IK env, ``grasped_start=`` share in [0, 1], default 0; issue 37's H4, a
+departure from the thesis): that share of the resets continues to the state the scripted solution
+reaches after its first three moves (cube grasped and lifted), the three moves counted and not paid.
 
 Rewards (``reward=`` keyword):
 
@@ -76,6 +85,10 @@ TCP-to-cube distance after the action, ``I_goal`` 1 on success, and
 ``t = -n (1 - I_goal)`` with n the number of moves (actions) used so far
 (in the joint env every control step is an action, so this term grows to -400
 per step there; the formula is the thesis's, which counts RL-IK moves).
+
+``"staged"``, Section 4.4 read by stages (issue 37's H3), see :class:`StagedReward` (``staged=`` takes
+one or a mapping of its fields): the change of a stage potential (reach, grip, held and carried over
+the wall, success) less costs, a crash ending in potential 0 and a collision penalty.
 
 ``"shaped"``, Section 4.4, see :class:`ShapedReward` (``shaped=`` takes a
 ``ShapedReward`` or a mapping of its fields, e.g. from a YAML config): costs (a constant per

@@ -4,7 +4,16 @@ causes of Section 2.1.4.2 and the smoothness of Section 4.3, from records only (
 from __future__ import annotations
 
 from harness.report import Artefact, ReportContext, drawn_by
-from reproductions.ch4 import env_speed, fig_2_1_4_1_4_2, fig_4_3_4_4, narrowness, search, smoothness, termination
+from reproductions.ch4 import (
+    env_speed,
+    fig_2_1_4_1_4_2,
+    fig_4_3_4_4,
+    narrowness,
+    search,
+    smoothness,
+    termination,
+    why_no_learning,
+)
 
 NOTES = """
 - **What is reduced or missing.** (1) The thesis gives no numbers for chapter 4: Figures 4.3 and 4.4 are graphs
@@ -67,10 +76,11 @@ NOTES = """
 """
 
 
-def build(ctx: ReportContext) -> list[Artefact]:
+def build(ctx: ReportContext) -> tuple[list[Artefact], str]:
     arts: list[Artefact] = []
     for script in (fig_2_1_4_1_4_2, fig_4_3_4_4, termination, smoothness, narrowness, search, env_speed):
         arts += drawn_by(script, script.build(ctx))
     order = ["Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", termination.ID, smoothness.ID, narrowness.ID, search.ID,
              env_speed.ID]
-    return sorted(arts, key=lambda a: order.index(a.id) if a.id in order else len(order))
+    arts = sorted(arts, key=lambda a: order.index(a.id) if a.id in order else len(order))
+    return arts, NOTES.rstrip() + "\n" + why_no_learning.section(ctx)

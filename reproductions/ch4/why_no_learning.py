@@ -1,0 +1,249 @@
+"""The report section "Why no agent learns the task" (issue 37): each candidate cause of the claim arms'
+and the searches' failure, the recorded experiment that tests it, the rule for its outcome (written in
+``config.yaml`` before the runs) and what the records say.
+
+Drawn from the records of ``why_observation``, ``why_exploration``, ``why_staged``, ``why_grasped_start``,
+``why_combined`` (training arms: ppo_ik_t25 with one change each, seeds 200-202), ``why_noise_dims`` and
+``reward_order`` (no learner), and of the claim arm ``ppo_ik`` as the training arms' baseline. A
+hypothesis whose runs have no records yet says so; a training arm with fewer than
+:data:`harness.verdicts.MIN_RUNS` complete runs is "not resolved".
+"""
+
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+
+from harness.aggregate import load_curves, load_records
+from harness.report import ReportContext, md_table
+from harness.verdicts import MIN_RUNS
+from reproductions.ch4 import common
+
+BASELINE = "ppo_ik"  # the claim arm: ppo_ik_t25 on the fixed start, transport over the wall, 49152 moves
+# (experiment, hypothesis, what it changes), in reading order
+ARMS = [
+    ("why_observation", "H1", "relative observation (no branch cut) + VecNormalize on observations"),
+    ("why_exploration", "H2", "initial std 0.05 on position, 0.37 on orientation and gripper"),
+    ("why_staged", "H3", "staged reward in place of the shaped one"),
+    ("why_grasped_start", "H4", "half the training resets from the scripted grasp (a departure from the thesis)"),
+    ("why_combined", "H1+H2+H3", "all three faithful changes together"),
+]
+LEARNS_SHARE = 2 / 3  # of an arm's seeds that must reach a success rate >= common.SOLVED in some evaluation
+NOISE_LEVEL = 0.15  # the std at which why_noise_dims compares the groups of dimensions
+SHAPED_OF = "ppo_ik_t25"
+
+
+def _pct(x: float) -> str:
+    return "—" if x is None or x != x else f"{100 * x:.0f} %"
+
+
+def _num(x: float, d: int = 2) -> str:
+    return "—" if x is None or x != x else f"{x:.{d}f}"
+
+
+def _curves(ctx: ReportContext, experiment: str) -> pd.DataFrame:
+    cur = load_curves(ctx.results_root, ctx.profile, ctx.chapter, experiment, complete_only=True)
+    return cur.sort_values(["seed", "step"]) if not cur.empty and "step" in cur else cur
+
+
+def _col(df: pd.DataFrame, name: str) -> pd.Series:
+    return pd.to_numeric(df[name], errors="coerce").fillna(0.0) if name in df else pd.Series(0.0, index=df.index)
+
+
+def arm_stats(cur: pd.DataFrame, budget: int | None = None) -> dict | None:
+    """Per-seed outcomes of a training arm's complete runs (``budget``: only evaluations at or before that
+    many moves): the best success rate of any evaluation, and the lift rate, crash rate, success rate and
+    return over the last :data:`common.WINDOW` evaluations; None without runs."""
+    if cur.empty:
+        return None
+    if budget is not None:
+        cur = cur[pd.to_numeric(cur["step"]) <= budget]
+    seeds = []
+    for seed, run in cur.groupby("seed"):
+        last = run.tail(common.WINDOW)
+        seeds.append({"seed": int(seed), "moves": int(pd.to_numeric(run["step"]).max()),
+                      "best_success": float(_col(run, "eval_is_success").max()),
+                      "success_last": float(_col(last, "eval_is_success").mean()),
+                      "lift_last": float(_col(last, "eval_cube_lifted").mean()),
+                      "crash_last": float(_col(last, "eval_termination=collision").mean()),
+                      "return_last": float(pd.to_numeric(last["eval_return_mean"]).mean())})
+    if not seeds:
+        return None
+    df = pd.DataFrame(seeds)
+    return {"runs": len(df), "moves": int(df["moves"].max()),
+            "reached": int((df["best_success"] >= common.SOLVED).sum()),
+            **{k: float(df[k].mean()) for k in ("best_success", "success_last", "lift_last", "crash_last", "return_last")}}
+
+
+def training_outcome(arm: dict | None, base_lift: float) -> str:
+    """The training arms' rule (config.yaml, before the runs)."""
+    if arm is None:
+        return "**not run yet** (no complete records in this profile)"
+    if arm["runs"] < MIN_RUNS:
+        return f"**not resolved** ({arm['runs']} of {MIN_RUNS} runs)"
+    if arm["reached"] >= math.ceil(LEARNS_SHARE * arm["runs"] - 1e-9):
+        return "**learns the task**"
+    if arm["lift_last"] > base_lift:
+        return "**lifts more, does not learn**"
+    return "**not shown at this budget**"
+
+
+def noise_dims_outcome(cur: pd.DataFrame, env_labels: dict[str, str]) -> tuple[str, str]:
+    """H2's scripted half: (outcome, the rates it rests on)."""
+    if cur.empty:
+        return "**not run yet** (no complete records in this profile)", ""
+    at = cur[(pd.to_numeric(cur["noise"]) - NOISE_LEVEL).abs() < 1e-9]
+    parts, ok, seen = [], True, 0
+    for env, sub in at.groupby("env"):
+        rate = {g: float(pd.to_numeric(r["success_rate"]).mean()) for g, r in sub.groupby("group")}
+        if not {"position", "orientation", "gripper"} <= set(rate):
+            continue
+        seen += 1
+        ok &= rate["position"] < 0.5 * rate["orientation"] and rate["position"] < 0.5 * rate["gripper"]
+        parts.append(f"{env_labels.get(env, env)}: position {_pct(rate['position'])}, orientation "
+                     f"{_pct(rate['orientation'])}, gripper {_pct(rate['gripper'])}"
+                     + (f", all {_pct(rate['all'])}" if "all" in rate else ""))
+    if seen < 2:
+        return "**not resolved** (fewer than both starts recorded)", "; ".join(parts)
+    return ("**confirmed**" if ok else "**ruled out**"), "; ".join(parts)
+
+
+def _reward_envs(ctx: ReportContext, recs: pd.DataFrame) -> list[tuple[str, str, bool]]:
+    """(env id, reward, fixed start) of the reward_order records, claim arms' reward first."""
+    out = []
+    for env in recs["env"].dropna().unique():
+        kw = (ctx.cfg["envs"].get(env) or {}).get("kwargs") or {}
+        out.append((env, kw.get("reward", "naive"), float(kw.get("start_region", 1.0)) == 0.0))
+    return sorted(out, key=lambda t: (t[1] != "shaped", not t[2]))
+
+
+def reward_section(ctx: ReportContext) -> tuple[str, list[str]]:
+    """H3's first half: the outcome, and the table of returns (markdown lines)."""
+    recs = load_records(ctx.results_root, ctx.profile, ctx.chapter, "reward_order")
+    cur = _curves(ctx, "reward_order")
+    if recs.empty or cur.empty:
+        return "**not run yet** (no complete records in this profile)", []
+    recs = recs[recs["state"] == "complete"]
+    envs = _reward_envs(ctx, recs)
+    order = {env: bool(r) for env, r in zip(recs["env"], recs["strict_order"])}
+    shaped = [order[e] for e, rw, _ in envs if rw == "shaped"]
+    staged = [order[e] for e, rw, _ in envs if rw == "staged"]
+    if not shaped or not staged:
+        outcome = "**not resolved** (both rewards are needed)"
+    elif all(shaped):
+        outcome = "**ruled out**"
+    elif all(staged):
+        outcome = "**confirmed**"
+    else:
+        outcome = "**not resolved** (the staged reward breaks the order too)"
+    names = {e: (f"{'claim arms’ shaped reward (' + SHAPED_OF + ')' if rw == 'shaped' else 'staged reward'}, "
+                 f"{'fixed start' if fixed else 'random start (mean of 5)'}") for e, rw, fixed in envs}
+    policies = list(dict.fromkeys(cur["policy"]))
+    rows = []
+    for p in policies:
+        row = [f"`{p}`"]
+        for env, _, _ in envs:
+            r = cur[(cur["env"] == env) & (cur["policy"] == p)]
+            row.append(_num(float(pd.to_numeric(r["return_mean"]).mean())) if not r.empty else "—")
+        r = cur[cur["policy"] == p].iloc[0]
+        row.append(f"{r.get('description', '')}; ends: {r.get('ends', '')}")
+        rows.append(row)
+    lines = ["", md_table(["policy"] + [names[e] for e, _, _ in envs] + ["what it does; how it ends"], rows), ""]
+    broken = []
+    for env, rw, _ in envs:
+        if not order[env]:
+            broken.append(f"{names[env]}: the order breaks"
+                          + (f" ({_beaten_stops(cur[cur['env'] == env])})" if rw == "shaped" else ""))
+    if broken:
+        lines += ["; ".join(broken) + ".", ""]
+    return outcome, lines
+
+
+def _beaten_stops(cur: pd.DataFrame) -> str:
+    """Which crashes return at least as much as which stopping policies (by mean return)."""
+    from envs.panda.handwritten import CRASHES, ORDER
+
+    ret = {p: float(pd.to_numeric(r["return_mean"]).mean()) for p, r in cur.groupby("policy")}
+    out = []
+    for c in CRASHES:
+        beaten = [s for s in ORDER if s in ret and c in ret and ret[c] >= ret[s]]
+        if beaten:
+            out.append(f"`{c}` ≥ `{beaten[0]}`" + (f" and {len(beaten) - 1} stop(s) below it" if len(beaten) > 1 else ""))
+    return ", ".join(out) or "the stops are out of order"
+
+
+def section(ctx: ReportContext) -> str:
+    """The markdown of the section (empty when none of its experiments has records)."""
+    exps = [a[0] for a in ARMS] + ["why_noise_dims", "reward_order"]
+    recs = load_records(ctx.results_root, ctx.profile, ctx.chapter)
+    if recs.empty or not recs["experiment"].isin(exps).any():
+        return ""
+    budget = max((ctx.cfg["experiments"][a[0]]["profiles"].get(ctx.profile) or {}).get("total_timesteps", 0)
+                 for a in ARMS if ctx.profile in ctx.cfg["experiments"][a[0]]["profiles"])
+    base_all = arm_stats(_curves(ctx, BASELINE))
+    base = arm_stats(_curves(ctx, BASELINE), budget=budget)
+    base_lift = base["lift_last"] if base else float("nan")
+    arms = {e: arm_stats(_curves(ctx, e)) for e, _, _ in ARMS}
+
+    def row(label, a):
+        if a is None:
+            return [label, "0", "—", "—", "—", "—", "—", "—"]
+        return [label, str(a["runs"]), f"{a['moves']:,}", f"{a['reached']} of {a['runs']}", _pct(a["best_success"]),
+                _pct(a["lift_last"]), _pct(a["crash_last"]), _num(a["return_last"])]
+
+    rows = [row(f"baseline: claim arm `{BASELINE}`, whole run", base_all),
+            row(f"baseline: claim arm `{BASELINE}`, evaluations at ≤ {budget:,} moves", base)]
+    rows += [row(f"{h}: `{e}` ({what})", arms[e]) for e, h, what in ARMS]
+    header = ["arm", "runs", "moves", f"seeds with success ≥ {common.SOLVED} in some evaluation", "best success (mean of seeds)",
+              "cube lifted, last 3 evaluations", "crash, last 3 evaluations", "return, last 3 evaluations (own reward)"]
+    lines = ["", "## Why no agent learns the task", "",
+             "The medium claim arms and 167 search trials never succeed once. Each candidate cause below names the "
+             "runs that test it, on seeds no reported run uses (200-202), and the rule for its outcome, written in "
+             "`config.yaml` before the runs; the outcome is computed from the records "
+             "(`reproductions/ch4/why_no_learning.py`). The training arms are `ppo_ik_t25` (the claim arms' PPO-IK "
+             f"setting) on the claim arms' task (fixed start, transport over the wall) with one change each and "
+             f"{budget:,} moves, 1/12 of a claim arm's budget, evaluated from the task's start; their baseline is "
+             "the claim arm itself. Training-arm rule: **learns the task** if at least 2 of its 3 seeds reach a "
+             f"success rate ≥ {common.SOLVED} in some evaluation; else **lifts more, does not learn** if its lift "
+             f"rate over the last 3 evaluations is above the claim arm's at ≤ {budget:,} moves "
+             f"({_pct(base_lift)}); else **not shown at this budget**; with fewer than {MIN_RUNS} runs, "
+             "**not resolved**. The returns are each arm's own reward (not comparable across rewards).", "",
+             md_table(header, rows), ""]
+    labels = {e: (ctx.cfg["envs"].get(e) or {}).get("label", e) for e in ctx.cfg["envs"]}
+    nd_outcome, nd_rates = noise_dims_outcome(_curves(ctx, "why_noise_dims"), labels)
+    rw_outcome, rw_lines = reward_section(ctx)
+    out = training_outcome
+    hyps = [
+        ("H1, the observation.", "The default observation's TCP roll sits at ±π for the top-down grasp, so it "
+         "jumps by 2π between moves of the scripted solution, and it has no "
+         "relative vectors and no grasp flag. The `relative` observation (`envs/panda/observation.py`, both envs) "
+         "has none of that (tested: no entry jumps by π or more along the scripted episodes; a 1e-3 change of the "
+         "TCP pose moves it by less than 1e-2; the grasp flag is 1 while held, 0 on the table).",
+         f"`why_observation` by the training-arm rule: {out(arms['why_observation'], base_lift)}."),
+        ("H2, exploration per dimension.", "The solution's basin is narrow in position, wide in orientation, and "
+         "PPO's one std for all dimensions explores position at the orientation's scale.",
+         f"(a) `why_noise_dims`, the scripted solution with noise of std {NOISE_LEVEL} on one group of dimensions: "
+         "**confirmed** (position is the narrow dimension) if on both starts position-only noise succeeds less than "
+         f"half as often as orientation-only and as gripper-only noise: {nd_outcome}"
+         + (f" ({nd_rates})" if nd_rates else "") + ". (b) `why_exploration` by the training-arm rule: "
+         f"{out(arms['why_exploration'], base_lift)}."),
+        ("H3, the reward's geometry.", "The shaped reward's one-off bonuses and progress terms are kept whatever "
+         "follows, so crashes late in the task return more than the stops before them, and a learner's plateaus "
+         "(hover, grip, lift) are not ordered by progress.",
+         "(a) `reward_order`, hand-written policies: **confirmed** if under the claim arms' reward the strict order "
+         "success > carry over the tray and hold > carry over the wall and hold > grasp and hold > grip > hover > "
+         f"every crash fails on some start, and under the staged reward it holds on every start: {rw_outcome}. "
+         f"(b) `why_staged` by the training-arm rule: {out(arms['why_staged'], base_lift)}."),
+        ("H4, where episodes start (a separate reading, a departure from the thesis).", "After the grasp the task "
+         "is easy; the grasp is the needle, and starting half the training episodes from it lets the learner see "
+         "what follows.", f"`why_grasped_start` by the training-arm rule (evaluated from the task's start): "
+         f"{out(arms['why_grasped_start'], base_lift)}."),
+        ("H1 + H2 + H3 together.", "The three faithful changes are needed together.",
+         f"`why_combined` by the training-arm rule: {out(arms['why_combined'], base_lift)}."),
+        ("H5, budget.", "Issue 37 asks it only after the others: not tested here.", ""),
+    ]
+    for i, (name, what, test) in enumerate(hyps, 1):
+        lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
+    lines += rw_lines
+    return "\n".join(lines) + "\n"
