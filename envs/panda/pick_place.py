@@ -142,6 +142,7 @@ from .scene import (
     IK_WORKSPACE_LOW,
     JOINT_DELTA,
     JOINT_MAX_MOVES,
+    OBS_SIZE,
     ROBOT_BASE,
     SETTLED_SPEED,
     TABLE_POSITION,
@@ -183,6 +184,7 @@ __all__ = [
     "ik_action",
     "tcp_pose_from_action",
     "scripted_ik_policy",
+    "OBS_SIZE",
 ]
 
 # moves of the scripted solution that a grasped start (PandaPickPlaceWallIKEnv's grasped_start) skips
