@@ -178,10 +178,14 @@ def test_budget_of_names_steps_seeds_and_time():
 
 def test_profiles_are_sized_and_estimated():
     from harness.config import load_chapter, resolve_jobs
-    from reproductions.ch4 import throughput
+    from reproductions.ch4 import throughput, why_no_learning
 
     cfg = load_chapter("ch4")
     for name, exp in cfg["experiments"].items():
+        if name in why_no_learning.EXPERIMENTS:  # issue 37's root-cause runs: smoke and medium, seeds 200 and up
+            assert set(exp["profiles"]) == {"smoke", "medium"}, name
+            assert min(j.seed for j in resolve_jobs(cfg, name, "medium")) >= 200, name
+            continue
         if name.startswith("search_"):  # a search has smoke and medium profiles only (seed 100, never reported)
             assert set(exp["profiles"]) == {"smoke", "medium"}, name
             assert {j.seed for p in exp["profiles"] for j in resolve_jobs(cfg, name, p)} == {100}, name

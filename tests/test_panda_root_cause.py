@@ -183,22 +183,29 @@ def test_hand_written_policy_rejects_unknown_names():
         handwritten_action("dance", np.zeros(31))
 
 
-def test_reward_order_task_logs_one_row_a_policy_and_reward(tmp_path):
+def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_reads_it(tmp_path):
     from harness.config import jobs_for
-    from harness.records import Record, read_csv
-    from harness.task import run_task_job
+    from harness.records import Record, read_csv, read_json
+    from harness.report import ReportContext
+    from harness.runner import run_job
+    from reproductions.ch4 import why_no_learning
 
-    _, jobs = jobs_for("ch4/reward_order", "smoke")
+    cfg, jobs = jobs_for("ch4/reward_order", "smoke")
     assert {j.env for j in jobs} == {"PandaPickPlaceWallIK-shaped-fixed-overwall-v0", "PandaPickPlaceWallIK-staged-fixed-v0"}
     for job in jobs:
-        rec = Record(tmp_path / job.name)
-        rec.path.mkdir(parents=True)
-        metrics = run_task_job(job, rec)
+        run_job(job, tmp_path)
+        rec = Record(job.record_dir(tmp_path))
         rows = read_csv(rec.curve_path)
         assert [r["policy"] for r in rows] == list(POLICIES)
+        metrics = read_json(rec.summary_path)["metrics"]
         assert metrics["policies"] == len(POLICIES)
         staged = job.config["dataset"]["reward"] == "staged"
         assert metrics["strict_order"] == staged  # the staged reward keeps the order, the claim arms' reward breaks it
+    md = why_no_learning.section(ReportContext("ch4", "smoke", tmp_path, cfg, {}, tmp_path))
+    assert "## Why no agent learns the task" in md
+    assert "under the staged reward it holds on every start: **confirmed**" in md
+    assert md.count("**not run yet**") == 6  # five training arms and the scripted-noise half of H2
+    assert "`crash_tray_rim`" in md and "the order breaks" in md
 
 
 # ---------------------------------------------------------------- H2: exploration per action dimension

@@ -29,6 +29,8 @@ ARMS = [
     ("why_grasped_start", "H4", "half the training resets from the scripted grasp (a departure from the thesis)"),
     ("why_combined", "H1+H2+H3", "all three faithful changes together"),
 ]
+#: every experiment of the section (smoke and medium profiles only, on seeds no reported run uses)
+EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order")
 LEARNS_SHARE = 2 / 3  # of an arm's seeds that must reach a success rate >= common.SOLVED in some evaluation
 NOISE_LEVEL = 0.15  # the std at which why_noise_dims compares the groups of dimensions
 SHAPED_OF = "ppo_ik_t25"
@@ -175,9 +177,8 @@ def _beaten_stops(cur: pd.DataFrame) -> str:
 
 def section(ctx: ReportContext) -> str:
     """The markdown of the section (empty when none of its experiments has records)."""
-    exps = [a[0] for a in ARMS] + ["why_noise_dims", "reward_order"]
     recs = load_records(ctx.results_root, ctx.profile, ctx.chapter)
-    if recs.empty or not recs["experiment"].isin(exps).any():
+    if recs.empty or not recs["experiment"].isin(EXPERIMENTS).any():
         return ""
     budget = max((ctx.cfg["experiments"][a[0]]["profiles"].get(ctx.profile) or {}).get("total_timesteps", 0)
                  for a in ARMS if ctx.profile in ctx.cfg["experiments"][a[0]]["profiles"])
