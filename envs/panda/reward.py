@@ -154,7 +154,10 @@ class StagedReward:
     Each state has a potential Φ (its stage's value):
 
     - not gripped: ``reach * (1 - tanh(reach_scale * d))``, d the TCP-to-cube distance [m] (the
-      "ambivalent" distance term: it counts only in this stage);
+      "ambivalent" distance term: it counts only in this stage). robosuite's reach stage uses a scale
+      of 10, which is flat beyond about 25 cm; the default 3 still slopes at the distance of the
+      workspace's centre from the cube (about 0.35 m: 1 - tanh(1.05) = 0.22), where an untrained
+      policy's targets lie;
     - gripped (the gripper closed with both fingers on the cube, the cube on the table): ``grip``;
     - held (gripped and off the table): from ``lift`` up to ``carry`` as the cube's distance to the tray,
       measured along the shortest path over the wall (:func:`transport_distance`, ``"over_wall"``),
@@ -179,7 +182,7 @@ class StagedReward:
     collision_early: float = 5.0
     collision_late: float = 2.0
     reach: float = 1.0
-    reach_scale: float = 10.0
+    reach_scale: float = 3.0
     grip: float = 2.0
     lift: float = 3.0
     carry: float = 7.0
