@@ -327,6 +327,10 @@ def test_training_arm_rule():
     # a budget keeps only the evaluations at or before it
     early = arm_stats(_arm_curve([[0, 0, 1, 1]] * 3, [[0, 0, 1, 1]] * 3), budget=1024)
     assert early["reached"] == 0 and early["moves"] == 1024
+    from reproductions.ch4.why_no_learning import first_lift_moves
+
+    assert first_lift_moves(_arm_curve([[0] * 4] * 3, [[0, 0, 1, 1], [0, 0, 0, 0], [0, 1, 0, 0]])) == [1024, 1536]
+    assert first_lift_moves(pd.DataFrame()) == []
 
 
 def test_noise_dims_rule():

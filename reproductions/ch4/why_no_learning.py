@@ -78,6 +78,17 @@ def arm_stats(cur: pd.DataFrame, budget: int | None = None) -> dict | None:
             **{k: float(df[k].mean()) for k in ("best_success", "success_last", "lift_last", "crash_last", "return_last")}}
 
 
+def first_lift_moves(cur: pd.DataFrame) -> list[int]:
+    """Per seed (sorted): the moves of the first evaluation in which the cube was lifted (seeds that never
+    lift it are left out)."""
+    out = []
+    for _, run in cur.groupby("seed") if not cur.empty else []:
+        hit = run[_col(run, "eval_cube_lifted") > 0]
+        if not hit.empty:
+            out.append(int(pd.to_numeric(hit["step"]).min()))
+    return sorted(out)
+
+
 def training_outcome(arm: dict | None, base_lift: float) -> str:
     """The training arms' rule (config.yaml, before the runs)."""
     if arm is None:
@@ -182,8 +193,10 @@ def section(ctx: ReportContext) -> str:
         return ""
     budget = max((ctx.cfg["experiments"][a[0]]["profiles"].get(ctx.profile) or {}).get("total_timesteps", 0)
                  for a in ARMS if ctx.profile in ctx.cfg["experiments"][a[0]]["profiles"])
-    base_all = arm_stats(_curves(ctx, BASELINE))
-    base = arm_stats(_curves(ctx, BASELINE), budget=budget)
+    base_cur = _curves(ctx, BASELINE)
+    base_all = arm_stats(base_cur)
+    lifts = first_lift_moves(base_cur)
+    base = arm_stats(base_cur, budget=budget)
     base_lift = base["lift_last"] if base else float("nan")
     arms = {e: arm_stats(_curves(ctx, e)) for e, _, _ in ARMS}
 
@@ -242,7 +255,15 @@ def section(ctx: ReportContext) -> str:
          f"{out(arms['why_grasped_start'], base_lift)}."),
         ("H1 + H2 + H3 together.", "The three faithful changes are needed together.",
          f"`why_combined` by the training-arm rule: {out(arms['why_combined'], base_lift)}."),
-        ("H5, budget.", "Issue 37 asks it only after the others: not tested here.", ""),
+        ("H5, budget.", "Issue 37 asks it only after the others: not tested here. For scale: the claim arm's seeds "
+         "first lift the cube in an evaluation at "
+         + (", ".join(f"{m:,}" for m in lifts) + " moves" if lifts else "no evaluation")
+         + f" ({len(lifts)} of {base_all['runs'] if base_all else 0} seeds), "
+         + (f"all beyond the training arms' {budget:,}: at this screening budget an arm could only lift or succeed "
+            "if its change shortened that several times" if lifts and min(lifts) > budget else
+            f"{sum(m <= budget for m in lifts)} of them within the training arms' {budget:,}")
+         + "; the arms' other difference from the claim arm at the same budget, how often their evaluations end "
+         "in a crash (the table's crash column), is no outcome of a rule.", ""),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
