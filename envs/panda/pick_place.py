@@ -86,21 +86,10 @@ TCP-to-cube distance after the action, ``I_goal`` 1 on success, and
 (in the joint env every control step is an action, so this term grows to -400
 per step there; the formula is the thesis's, which counts RL-IK moves).
 
-``"staged"``, Section 4.4 read by stages (issue 37's H3), see :class:`StagedReward` (``staged=`` takes
-one or a mapping of its fields): the change of a stage potential (reach, grip, held and carried over
-the wall, success) less costs, a crash ending in potential 0 and a collision penalty.
-
-``"shaped"``, Section 4.4, see :class:`ShapedReward` (``shaped=`` takes a
-``ShapedReward`` or a mapping of its fields, e.g. from a YAML config): costs (a constant per
-move and the joint path length of the move), a collision penalty that is
-harsher early in the episode than late, one-off bonuses for gripping the cube
-(off by default) and for lifting it, a success bonus, and "ambivalent" progress
-terms: progress of the TCP towards the cube and (off by default) of its alignment
-with a grasp while the cube is not held, progress of the cube towards the tray
-while it is held (in a straight line, or optionally along the shortest path over the
-wall), and (off by default) the episode's progress taken back when a move
-ends in a violation. :mod:`envs.panda.reward` says how each of Section 4.4's factors
-is read.
+``"staged"`` (issue 37's H3: Section 4.4 read by the stage a state is in, :class:`StagedReward`,
+``staged=``) and ``"shaped"`` (Section 4.4, :class:`ShapedReward`, ``shaped=``; both take the
+dataclass or a mapping of its fields): :mod:`envs.panda.reward` describes their terms and says how
+each of Section 4.4's factors is read.
 """
 
 from __future__ import annotations
@@ -116,7 +105,8 @@ from gymnasium import spaces
 
 from . import kinematics as K
 from .observation import OBSERVATIONS, observation_bounds, relative_observation
-from .reward import ShapedReward, StagedReward, grasp_misalignment, transport_distance
+from .queries import SceneQueries
+from .reward import ShapedReward, StagedReward, grasp_misalignment, reward_weights, staged_terms, transport_distance
 from .scene import (
     ARM_FORCES,
     ARM_JOINTS,
@@ -150,12 +140,9 @@ from .scene import (
     TCP_TO_FLANGE,
     TIME_STEP,
     TRAY_CENTER,
-    TRAY_INNER_HALF,
-    TRAY_RIM,
     TRAY_SCALE,
     WALL_CENTER,
     WALL_SIZE,
-    WORLD_T_BASE,
     ik_action,
     tcp_pose_from_action,
 )
@@ -163,28 +150,10 @@ from .scripted import scripted_ik_policy
 from .smoothness import JointSmoothness
 
 __all__ = [
-    "PandaPickPlaceWallEnv",
-    "PandaPickPlaceWallIKEnv",
-    "ShapedReward",
-    "StagedReward",
-    "transport_distance",
-    "grasp_misalignment",
-    "JointSmoothness",
-    "SMOOTHNESS_RATE_HZ",
-    "ROBOT_BASE",
-    "TABLE_TOP",
-    "WALL_CENTER",
-    "WALL_SIZE",
-    "TRAY_CENTER",
-    "CUBE_START_LOW",
-    "CUBE_START_HIGH",
-    "IK_WORKSPACE_LOW",
-    "IK_WORKSPACE_HIGH",
-    "FLANGE_TO_TCP",
-    "ik_action",
-    "tcp_pose_from_action",
-    "scripted_ik_policy",
-    "OBS_SIZE",
+    "PandaPickPlaceWallEnv", "PandaPickPlaceWallIKEnv", "ShapedReward", "StagedReward", "transport_distance",
+    "grasp_misalignment", "JointSmoothness", "SMOOTHNESS_RATE_HZ", "ROBOT_BASE", "TABLE_TOP", "WALL_CENTER",
+    "WALL_SIZE", "TRAY_CENTER", "CUBE_START_LOW", "CUBE_START_HIGH", "IK_WORKSPACE_LOW", "IK_WORKSPACE_HIGH",
+    "FLANGE_TO_TCP", "ik_action", "tcp_pose_from_action", "scripted_ik_policy", "OBS_SIZE",
 ]
 
 # moves of the scripted solution that a grasped start (PandaPickPlaceWallIKEnv's grasped_start) skips
@@ -192,7 +161,6 @@ GRASPED_START_MOVES = 3
 
 # ---------------------------------------------------------------- rewards
 _REWARDS = ("naive", "shaped", "staged")
-_STATIC_NAMES = ("table", "wall", "tray")
 
 
 # ---------------------------------------------------------------- smoothness
@@ -205,7 +173,7 @@ SMOOTHNESS_COARSE_STEPS = CONTROL_SUBSTEPS
 
 
 # ---------------------------------------------------------------- the scene
-class _PandaPickPlaceScene(gym.Env):
+class _PandaPickPlaceScene(SceneQueries, gym.Env):
     """Scene, bookkeeping, rewards and observations shared by both environments."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -220,22 +188,7 @@ class _PandaPickPlaceScene(gym.Env):
             raise ValueError(f"unknown observation {observation!r}; accepted: {', '.join(OBSERVATIONS)}")
         if not isinstance(collision_penalty, (int, float)) or not math.isfinite(collision_penalty) or collision_penalty < 0:
             raise ValueError(f"collision_penalty must be a finite number >= 0, got {collision_penalty!r}")
-        if isinstance(shaped, dict):  # e.g. from a YAML config: the fields of ShapedReward
-            fields = set(ShapedReward.__dataclass_fields__)
-            bad = sorted(set(shaped) - fields)
-            if bad:
-                raise ValueError(f"unknown ShapedReward field(s) {bad}; accepted: {', '.join(sorted(fields))}")
-            shaped = ShapedReward(**shaped)  # checks and converts each value
-        if shaped is not None and not isinstance(shaped, ShapedReward):
-            raise ValueError(f"shaped must be a ShapedReward or a mapping of its fields, got {type(shaped).__name__}")
-        if isinstance(staged, dict):
-            fields = set(StagedReward.__dataclass_fields__)
-            bad = sorted(set(staged) - fields)
-            if bad:
-                raise ValueError(f"unknown StagedReward field(s) {bad}; accepted: {', '.join(sorted(fields))}")
-            staged = StagedReward(**staged)
-        if staged is not None and not isinstance(staged, StagedReward):
-            raise ValueError(f"staged must be a StagedReward or a mapping of its fields, got {type(staged).__name__}")
+        shaped, staged = reward_weights(ShapedReward, shaped, "shaped"), reward_weights(StagedReward, staged, "staged")
         if isinstance(start_region, bool) or not isinstance(start_region, (int, float)) \
                 or not 0.0 <= start_region <= 1.0:
             raise ValueError(f"start_region must be a number in [0, 1] (1: the whole start region, 0: a fixed start at "
@@ -245,8 +198,7 @@ class _PandaPickPlaceScene(gym.Env):
         self.start_region = float(start_region)
         self.reward_type = reward
         self.collision_penalty = float(collision_penalty)
-        self.shaped = shaped or ShapedReward()
-        self.staged = staged or StagedReward()
+        self.shaped, self.staged = shaped, staged
         self.observation_kind = observation
         self.render_mode = render_mode
 
@@ -285,7 +237,7 @@ class _PandaPickPlaceScene(gym.Env):
         self._cube_urdf = str(data / "cube_small.urdf")
         self._cube = None
         self._static = (self._table, self._wall, self._tray)
-        self._static_bit = {body: 1 << i for i, body in enumerate(self._static)}  # in _STATIC_NAMES's order
+        self._static_bit = {body: 1 << i for i, body in enumerate(self._static)}  # in queries.STATIC_NAMES's order
         for j in FINGER_JOINTS:
             pybullet.changeDynamics(self._robot, j, lateralFriction=1.0, physicsClientId=cid)
 
@@ -317,21 +269,6 @@ class _PandaPickPlaceScene(gym.Env):
         except Exception:  # at interpreter exit pybullet may already be gone
             pass
 
-    # -- state access
-    def _joint_state(self) -> tuple[np.ndarray, np.ndarray, float]:
-        states = pybullet.getJointStates(self._robot, ARM_JOINTS + FINGER_JOINTS, physicsClientId=self._cid)
-        q = np.array([s[0] for s in states[:7]])
-        dq = np.array([s[1] for s in states[:7]])
-        width = states[7][0] + states[8][0]
-        return q, dq, width
-
-    def _tcp_pose(self, q: np.ndarray) -> np.ndarray:
-        return WORLD_T_BASE @ K.forward_kinematics(q) @ FLANGE_TO_TCP
-
-    def _cube_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        pos, orn = pybullet.getBasePositionAndOrientation(self._cube, physicsClientId=self._cid)
-        return np.array(pos), np.array(pybullet.getEulerFromQuaternion(orn))
-
     def euler_observation(self) -> np.ndarray:
         """The ``"euler"`` observation (the default one) whatever ``observation`` the env gives: the
         scripted and hand-written policies read it."""
@@ -351,46 +288,9 @@ class _PandaPickPlaceScene(gym.Env):
                                    self._moves / self.max_moves)
         return np.clip(obs, self.observation_space.low, self.observation_space.high).astype(np.float32)
 
-    def grasp_flag(self) -> bool:
-        """Both fingers touch the cube (the ``"relative"`` observation's grasp entry)."""
-        return all(self._fingers_touch_cube())
-
-    def _collided(self) -> str | None:
-        """Name of a static object that an arm or gripper link touches (the base may touch the table).
-
-        One contact query for the robot per physics step (it was one per static body, three in all);
-        with several objects touched, the first of table, wall, tray is named, as before."""
-        touched = 0
-        for c in pybullet.getContactPoints(self._robot, physicsClientId=self._cid):
-            # c[1] is the robot (bodyA), c[2] the other body, c[3] the robot's link (-1: panda_link0, the base)
-            if c[3] >= 0 and c[8] <= 1e-3:
-                touched |= self._static_bit.get(c[2], 0)
-        if not touched:
-            return None
-        return _STATIC_NAMES[(touched & -touched).bit_length() - 1]
-
-    def _fingers_touch_cube(self) -> tuple[bool, bool]:
-        left = len(pybullet.getContactPoints(self._robot, self._cube, FINGER_JOINTS[0], -1, physicsClientId=self._cid)) > 0
-        right = len(pybullet.getContactPoints(self._robot, self._cube, FINGER_JOINTS[1], -1, physicsClientId=self._cid)) > 0
-        return left, right
-
-    def _cube_held(self) -> bool:
-        left, right = self._fingers_touch_cube()
-        return left and right and self._cube_pose()[0][2] > TABLE_TOP + CUBE_HALF + 0.01
-
     def _transport_distance(self, cube_pos) -> float:
         """The cube's distance to the tray along the shaped reward's ``transport_path``."""
         return transport_distance(cube_pos, self.shaped.transport_path)
-
-    def _cube_in_tray(self) -> bool:
-        pos, _ = self._cube_pose()
-        vel, _ = pybullet.getBaseVelocity(self._cube, physicsClientId=self._cid)
-        inside = np.all(np.abs(pos[:2] - TRAY_CENTER[:2]) <= TRAY_INNER_HALF) and pos[2] < TRAY_CENTER[2] + TRAY_RIM
-        left, right = self._fingers_touch_cube()
-        return bool(inside and np.linalg.norm(vel) < 0.05 and not (left or right))
-
-    def _cube_dropped(self) -> bool:
-        return self._cube_pose()[0][2] < TABLE_TOP - 0.1
 
     # -- physics
     def _command_arm(self, q_target: np.ndarray) -> None:
@@ -559,19 +459,9 @@ class _PandaPickPlaceScene(gym.Env):
 
     def _staged_terms(self, violation: bool, success: bool, path_length: float, held: bool, d_tcp_cube: float,
                       cube_pos) -> dict:
-        """The staged reward's terms (:class:`StagedReward`): the change of the stage potential and the costs."""
-        w = self.staged
-        frac = (self._moves - 1) / max(self.max_moves - 1, 1)
-        collision = w.collision_early + (w.collision_late - w.collision_early) * frac
-        phi = w.potential(self._stage(violation, success, held), d_tcp_cube,
-                          transport_distance(cube_pos, "over_wall"), self._transport_start)
-        terms = {
-            "move_cost": -w.move_cost,
-            "effort": -w.effort_cost * path_length,
-            "collision": -collision if violation else 0.0,
-            "stage": phi - self._potential,
-        }
-        self._potential = phi
+        terms, self._potential = staged_terms(
+            self.staged, self._stage(violation, success, held), (self._moves - 1) / max(self.max_moves - 1, 1),
+            path_length, d_tcp_cube, transport_distance(cube_pos, "over_wall"), self._transport_start, self._potential)
         return terms
 
     def _check_action(self, action) -> np.ndarray:

@@ -1,6 +1,17 @@
-"""The shaped reward of Section 4.4: its weights and the gripper's misalignment with the cube.
+"""The shaped and staged rewards of Section 4.4: their weights, the staged reward's terms and the
+gripper's misalignment with the cube.
 
 Re-exported by :mod:`envs.panda.pick_place`, which computes the terms (it holds the scene's state).
+
+``"shaped"`` (:class:`ShapedReward`): costs (a constant per move and the joint path length of the
+move), a collision penalty that is harsher early in the episode than late, one-off bonuses for
+gripping the cube (off by default) and for lifting it, a success bonus, and "ambivalent" progress
+terms: progress of the TCP towards the cube and (off by default) of its alignment with a grasp while
+the cube is not held, progress of the cube towards the tray while it is held (in a straight line, or
+optionally along the shortest path over the wall), and (off by default) the episode's progress taken
+back when a move ends in a violation. ``"staged"`` (:class:`StagedReward`, issue 37's H3): the change
+of a stage potential (reach, grip, held and carried over the wall, success) less costs, a crash ending
+in potential 0 and a collision penalty.
 
 Section 4.4 names four kinds of sub-reward: costs, "critical" rewards (collisions, harsher early
 than late), positive rewards ("successfully gripping the target object and moving it towards the
@@ -215,3 +226,35 @@ class StagedReward:
         if stage == "violation":
             return 0.0
         raise ValueError(f"unknown stage {stage!r}; accepted: reach, grip, held, success, violation")
+
+
+def reward_weights(cls: type, value, name: str):
+    """A reward's weights from an env keyword: ``None`` (the defaults), an instance of ``cls``, or a
+    mapping of its fields (e.g. from a YAML config; an unknown field is an error naming it)."""
+    if value is None:
+        return cls()
+    if isinstance(value, dict):
+        fields = set(cls.__dataclass_fields__)
+        bad = sorted(set(value) - fields)
+        if bad:
+            raise ValueError(f"unknown {cls.__name__} field(s) {bad}; accepted: {', '.join(sorted(fields))}")
+        return cls(**value)  # checks and converts each value
+    if not isinstance(value, cls):
+        raise ValueError(f"{name} must be a {cls.__name__} or a mapping of its fields, got {type(value).__name__}")
+    return value
+
+
+def staged_terms(w: StagedReward, stage: str, move_share: float, path_length: float, d_tcp_cube: float,
+                 transport: float, transport_start: float, potential_before: float) -> tuple[dict, float]:
+    """The staged reward's terms for a move ending in ``stage`` (``move_share``: (moves - 1) / (max
+    moves - 1), where the collision penalty lies between its early and late values) and the potential
+    after the move."""
+    collision = w.collision_early + (w.collision_late - w.collision_early) * move_share
+    phi = w.potential(stage, d_tcp_cube, transport, transport_start)
+    terms = {
+        "move_cost": -w.move_cost,
+        "effort": -w.effort_cost * path_length,
+        "collision": -collision if stage == "violation" else 0.0,
+        "stage": phi - potential_before,
+    }
+    return terms, phi

@@ -184,7 +184,7 @@ algorithms:
       solution's basin is narrow in; the levels span PPO-IK's initial std (0.05-0.37 in the searches).
     params: {noise: [0.05, 0.1, 0.15, 0.25, 0.35], episodes: 30, groups: [position, orientation, gripper, all]}
   handwritten:
-    entry: envs.panda.handwritten:reward_order
+    entry: reproductions.ch4.reward_order:reward_order
     label: hand-written policies that stop or crash at each stage
     source: >-
       Not in the thesis: envs.panda.handwritten's policies (the scripted solution cut short, held, or ending
