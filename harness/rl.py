@@ -18,6 +18,9 @@ rollout boundary and stops there (:mod:`harness.stopping`), so a resume loses no
 trained. A request that comes during the last rollout leaves a checkpoint at the final step, and the
 job goes on to its final evaluation.
 
+A profile's ``eval_env_kwargs`` are merged over the env kwargs of the evaluation envs only (e.g. a
+training-only start switched off, so that every evaluation starts where the task starts).
+
 An algorithm with ``normalize`` (VecNormalize options) trains on a ``VecNormalize``-wrapped env; the
 evaluation env normalises observations with the training env's statistics, copied before every
 evaluation, and never its rewards (returns are the env's own). The statistics are saved with every
@@ -50,6 +53,7 @@ from harness.checkpoints import (  # noqa: F401  (latest_checkpoint: the chapter
     set_aside_checkpoint,
     step_of,
 )
+from harness.config import merge_kwargs
 from harness.records import (
     BEST_MODEL,
     Record,
@@ -75,6 +79,13 @@ BEST_NORMALIZE_FILE = "best_model_vecnormalize.pkl"
 def make_env(env_id: str, env_kwargs: dict[str, Any], max_episode_steps: int | None = None, entry_point: str | None = None):
     """One gymnasium env (not vectorised), for analyses that step an env themselves."""
     return _env_factory(env_id, env_kwargs, max_episode_steps, entry_point)()
+
+
+def eval_env_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The evaluation envs' kwargs: the job's ``env_kwargs`` with the profile's ``eval_env_kwargs`` merged
+    over them (e.g. a share of training resets from a grasped state switched off: evaluation always starts
+    where the task starts)."""
+    return merge_kwargs(cfg["env_kwargs"], cfg.get("eval_env_kwargs") or {})
 
 
 def _env_factory(env_id: str, env_kwargs: dict[str, Any], max_episode_steps: int | None, entry_point: str | None):
@@ -308,7 +319,7 @@ class RLRun:
             return {}
         cfg = self.cfg
         hook_ctx = {
-            "make_env": lambda: make_env(cfg["env_id"], cfg["env_kwargs"], cfg.get("max_episode_steps"), cfg.get("env_entry_point")),
+            "make_env": lambda: make_env(cfg["env_id"], eval_env_kwargs(cfg), cfg.get("max_episode_steps"), cfg.get("env_entry_point")),
             "seed": self.job.seed + 3 * EVAL_SEED_OFFSET + int(step),
             "step": int(step), "record": self.rec.path, "config": cfg,
         }
@@ -429,8 +440,9 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
     cls = algorithm_class(cfg["algo"])
     run = RLRun(job, rec)
     run.off_policy = issubclass(cls, OffPolicyAlgorithm)
-    def env_for(seed: int, n: int):
-        return make_vec_env(cfg["env_id"], cfg["env_kwargs"], seed, n, cfg.get("max_episode_steps"), cfg.get("env_entry_point"))
+    def env_for(seed: int, n: int, evaluation: bool = True):
+        kwargs = eval_env_kwargs(cfg) if evaluation else cfg["env_kwargs"]
+        return make_vec_env(cfg["env_id"], kwargs, seed, n, cfg.get("max_episode_steps"), cfg.get("env_entry_point"))
 
     latest, set_aside = _usable_checkpoint(rec)
     run.eval_env = env_for(job.seed + EVAL_SEED_OFFSET, 1)
@@ -438,7 +450,7 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
         run.eval_env = normalized_env(run.eval_env, cfg["normalize"], None, training=False)
     model = None
     while True:
-        env = env_for(job.seed, cfg.get("n_envs", 1))
+        env = env_for(job.seed, cfg.get("n_envs", 1), evaluation=False)
         try:  # a checkpoint can pass every check and still not load (a hand edit, another SB3)
             if run.normalized:
                 env = normalized_env(env, cfg["normalize"], latest[0] / NORMALIZE_FILE if latest else None)

@@ -65,8 +65,17 @@ decision rate, from the joint state at reset on; ``joint_mean_sq_jerk_20hz`` and
 physics steps (20 Hz, the joint env's control rate), which see the commanded
 sequence of positions but not how the position servo snaps to each new target.
 
-Observation (31 float32): joint positions (7), joint velocities (7), gripper
-width (1), TCP pose (6), cube pose (6), tray position (3), moves used (1).
+Observation (``observation=`` keyword, :mod:`envs.panda.observation`): ``"euler"`` (the default),
+31 float32: joint positions (7), joint velocities (7), gripper width (1), TCP pose (6), cube pose
+(6), tray position (3), moves used (1); its Euler roll wraps at the top-down grasp (roll = +-pi).
+``"relative"`` (41 float32): the same state with rotations as their first two columns (no branch
+cut), the TCP-to-cube and cube-to-tray vectors, a grasp flag (both fingers on the cube) and the share
+of the move budget used. ``euler_observation()`` gives the default one whatever the option (the
+scripted and hand-written policies read it).
+
+Training-only start (IK env, ``grasped_start=`` share in [0, 1], default 0; issue 37's H4, a
+departure from the thesis): that share of the resets continues to the state the scripted solution
+reaches after its first three moves (cube grasped and lifted), the three moves counted and not paid.
 
 Rewards (``reward=`` keyword):
 
@@ -77,17 +86,10 @@ TCP-to-cube distance after the action, ``I_goal`` 1 on success, and
 (in the joint env every control step is an action, so this term grows to -400
 per step there; the formula is the thesis's, which counts RL-IK moves).
 
-``"shaped"``, Section 4.4, see :class:`ShapedReward` (``shaped=`` takes a
-``ShapedReward`` or a mapping of its fields, e.g. from a YAML config): costs (a constant per
-move and the joint path length of the move), a collision penalty that is
-harsher early in the episode than late, one-off bonuses for gripping the cube
-(off by default) and for lifting it, a success bonus, and "ambivalent" progress
-terms: progress of the TCP towards the cube and (off by default) of its alignment
-with a grasp while the cube is not held, progress of the cube towards the tray
-while it is held (in a straight line, or optionally along the shortest path over the
-wall), and (off by default) the episode's progress taken back when a move
-ends in a violation. :mod:`envs.panda.reward` says how each of Section 4.4's factors
-is read.
+``"staged"`` (issue 37's H3: Section 4.4 read by the stage a state is in, :class:`StagedReward`,
+``staged=``) and ``"shaped"`` (Section 4.4, :class:`ShapedReward`, ``shaped=``; both take the
+dataclass or a mapping of its fields): :mod:`envs.panda.reward` describes their terms and says how
+each of Section 4.4's factors is read.
 """
 
 from __future__ import annotations
@@ -102,7 +104,9 @@ import pybullet_data
 from gymnasium import spaces
 
 from . import kinematics as K
-from .reward import ShapedReward, grasp_misalignment, transport_distance
+from .observation import OBSERVATIONS, observation_bounds, relative_observation
+from .queries import SceneQueries
+from .reward import ShapedReward, StagedReward, grasp_misalignment, reward_weights, staged_terms, transport_distance
 from .scene import (
     ARM_FORCES,
     ARM_JOINTS,
@@ -136,12 +140,9 @@ from .scene import (
     TCP_TO_FLANGE,
     TIME_STEP,
     TRAY_CENTER,
-    TRAY_INNER_HALF,
-    TRAY_RIM,
     TRAY_SCALE,
     WALL_CENTER,
     WALL_SIZE,
-    WORLD_T_BASE,
     ik_action,
     tcp_pose_from_action,
 )
@@ -149,31 +150,17 @@ from .scripted import scripted_ik_policy
 from .smoothness import JointSmoothness
 
 __all__ = [
-    "PandaPickPlaceWallEnv",
-    "PandaPickPlaceWallIKEnv",
-    "ShapedReward",
-    "transport_distance",
-    "grasp_misalignment",
-    "JointSmoothness",
-    "SMOOTHNESS_RATE_HZ",
-    "ROBOT_BASE",
-    "TABLE_TOP",
-    "WALL_CENTER",
-    "WALL_SIZE",
-    "TRAY_CENTER",
-    "CUBE_START_LOW",
-    "CUBE_START_HIGH",
-    "IK_WORKSPACE_LOW",
-    "IK_WORKSPACE_HIGH",
-    "FLANGE_TO_TCP",
-    "ik_action",
-    "tcp_pose_from_action",
-    "scripted_ik_policy",
+    "PandaPickPlaceWallEnv", "PandaPickPlaceWallIKEnv", "ShapedReward", "StagedReward", "transport_distance",
+    "grasp_misalignment", "JointSmoothness", "SMOOTHNESS_RATE_HZ", "ROBOT_BASE", "TABLE_TOP", "WALL_CENTER",
+    "WALL_SIZE", "TRAY_CENTER", "CUBE_START_LOW", "CUBE_START_HIGH", "IK_WORKSPACE_LOW", "IK_WORKSPACE_HIGH",
+    "FLANGE_TO_TCP", "ik_action", "tcp_pose_from_action", "scripted_ik_policy", "OBS_SIZE",
 ]
 
+# moves of the scripted solution that a grasped start (PandaPickPlaceWallIKEnv's grasped_start) skips
+GRASPED_START_MOVES = 3
+
 # ---------------------------------------------------------------- rewards
-_REWARDS = ("naive", "shaped")
-_STATIC_NAMES = ("table", "wall", "tray")
+_REWARDS = ("naive", "shaped", "staged")
 
 
 # ---------------------------------------------------------------- smoothness
@@ -186,26 +173,22 @@ SMOOTHNESS_COARSE_STEPS = CONTROL_SUBSTEPS
 
 
 # ---------------------------------------------------------------- the scene
-class _PandaPickPlaceScene(gym.Env):
+class _PandaPickPlaceScene(SceneQueries, gym.Env):
     """Scene, bookkeeping, rewards and observations shared by both environments."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
     max_moves: int
 
     def __init__(self, reward: str = "naive", collision_penalty: float = 10.0, shaped: ShapedReward | None = None,
-                 start_region: float = 1.0, render_mode: str | None = None):
+                 start_region: float = 1.0, render_mode: str | None = None, observation: str = "euler",
+                 staged: StagedReward | None = None):
         if reward not in _REWARDS:
             raise ValueError(f"unknown reward {reward!r}; accepted: {', '.join(_REWARDS)}")
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"unknown observation {observation!r}; accepted: {', '.join(OBSERVATIONS)}")
         if not isinstance(collision_penalty, (int, float)) or not math.isfinite(collision_penalty) or collision_penalty < 0:
             raise ValueError(f"collision_penalty must be a finite number >= 0, got {collision_penalty!r}")
-        if isinstance(shaped, dict):  # e.g. from a YAML config: the fields of ShapedReward
-            fields = set(ShapedReward.__dataclass_fields__)
-            bad = sorted(set(shaped) - fields)
-            if bad:
-                raise ValueError(f"unknown ShapedReward field(s) {bad}; accepted: {', '.join(sorted(fields))}")
-            shaped = ShapedReward(**shaped)  # checks and converts each value
-        if shaped is not None and not isinstance(shaped, ShapedReward):
-            raise ValueError(f"shaped must be a ShapedReward or a mapping of its fields, got {type(shaped).__name__}")
+        shaped, staged = reward_weights(ShapedReward, shaped, "shaped"), reward_weights(StagedReward, staged, "staged")
         if isinstance(start_region, bool) or not isinstance(start_region, (int, float)) \
                 or not 0.0 <= start_region <= 1.0:
             raise ValueError(f"start_region must be a number in [0, 1] (1: the whole start region, 0: a fixed start at "
@@ -215,16 +198,13 @@ class _PandaPickPlaceScene(gym.Env):
         self.start_region = float(start_region)
         self.reward_type = reward
         self.collision_penalty = float(collision_penalty)
-        self.shaped = shaped or ShapedReward()
+        self.shaped, self.staged = shaped, staged
+        self.observation_kind = observation
         self.render_mode = render_mode
 
-        big = np.float32(1e3)
-        low = np.full(OBS_SIZE, -big, dtype=np.float32)
-        high = np.full(OBS_SIZE, big, dtype=np.float32)
-        low[0:7], high[0:7] = -2 * math.pi, 2 * math.pi
-        low[14], high[14] = 0.0, 0.1
-        low[30], high[30] = 0.0, float(self.max_moves)
+        low, high = observation_bounds(observation, self.max_moves)
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self._euler_low, self._euler_high = observation_bounds("euler", self.max_moves)
 
         self._cid = pybullet.connect(pybullet.DIRECT)
         self._build_scene()
@@ -257,7 +237,7 @@ class _PandaPickPlaceScene(gym.Env):
         self._cube_urdf = str(data / "cube_small.urdf")
         self._cube = None
         self._static = (self._table, self._wall, self._tray)
-        self._static_bit = {body: 1 << i for i, body in enumerate(self._static)}  # in _STATIC_NAMES's order
+        self._static_bit = {body: 1 << i for i, body in enumerate(self._static)}  # in queries.STATIC_NAMES's order
         for j in FINGER_JOINTS:
             pybullet.changeDynamics(self._robot, j, lateralFriction=1.0, physicsClientId=cid)
 
@@ -289,64 +269,28 @@ class _PandaPickPlaceScene(gym.Env):
         except Exception:  # at interpreter exit pybullet may already be gone
             pass
 
-    # -- state access
-    def _joint_state(self) -> tuple[np.ndarray, np.ndarray, float]:
-        states = pybullet.getJointStates(self._robot, ARM_JOINTS + FINGER_JOINTS, physicsClientId=self._cid)
-        q = np.array([s[0] for s in states[:7]])
-        dq = np.array([s[1] for s in states[:7]])
-        width = states[7][0] + states[8][0]
-        return q, dq, width
-
-    def _tcp_pose(self, q: np.ndarray) -> np.ndarray:
-        return WORLD_T_BASE @ K.forward_kinematics(q) @ FLANGE_TO_TCP
-
-    def _cube_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        pos, orn = pybullet.getBasePositionAndOrientation(self._cube, physicsClientId=self._cid)
-        return np.array(pos), np.array(pybullet.getEulerFromQuaternion(orn))
-
-    def _observation(self) -> np.ndarray:
+    def euler_observation(self) -> np.ndarray:
+        """The ``"euler"`` observation (the default one) whatever ``observation`` the env gives: the
+        scripted and hand-written policies read it."""
         q, dq, width = self._joint_state()
         tcp = K.pose_vector(self._tcp_pose(q))
         cube_pos, cube_rpy = self._cube_pose()
         obs = np.concatenate([q, dq, [width], tcp, cube_pos, cube_rpy, TRAY_CENTER, [self._moves]])
+        return np.clip(obs, self._euler_low, self._euler_high).astype(np.float32)
+
+    def _observation(self) -> np.ndarray:
+        if self.observation_kind == "euler":
+            return self.euler_observation()
+        q, dq, width = self._joint_state()
+        pos, orn = pybullet.getBasePositionAndOrientation(self._cube, physicsClientId=self._cid)
+        rot = np.array(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        obs = relative_observation(q, dq, width, self._tcp_pose(q), pos, rot, self.grasp_flag(),
+                                   self._moves / self.max_moves)
         return np.clip(obs, self.observation_space.low, self.observation_space.high).astype(np.float32)
-
-    def _collided(self) -> str | None:
-        """Name of a static object that an arm or gripper link touches (the base may touch the table).
-
-        One contact query for the robot per physics step (it was one per static body, three in all);
-        with several objects touched, the first of table, wall, tray is named, as before."""
-        touched = 0
-        for c in pybullet.getContactPoints(self._robot, physicsClientId=self._cid):
-            # c[1] is the robot (bodyA), c[2] the other body, c[3] the robot's link (-1: panda_link0, the base)
-            if c[3] >= 0 and c[8] <= 1e-3:
-                touched |= self._static_bit.get(c[2], 0)
-        if not touched:
-            return None
-        return _STATIC_NAMES[(touched & -touched).bit_length() - 1]
-
-    def _fingers_touch_cube(self) -> tuple[bool, bool]:
-        left = len(pybullet.getContactPoints(self._robot, self._cube, FINGER_JOINTS[0], -1, physicsClientId=self._cid)) > 0
-        right = len(pybullet.getContactPoints(self._robot, self._cube, FINGER_JOINTS[1], -1, physicsClientId=self._cid)) > 0
-        return left, right
-
-    def _cube_held(self) -> bool:
-        left, right = self._fingers_touch_cube()
-        return left and right and self._cube_pose()[0][2] > TABLE_TOP + CUBE_HALF + 0.01
 
     def _transport_distance(self, cube_pos) -> float:
         """The cube's distance to the tray along the shaped reward's ``transport_path``."""
         return transport_distance(cube_pos, self.shaped.transport_path)
-
-    def _cube_in_tray(self) -> bool:
-        pos, _ = self._cube_pose()
-        vel, _ = pybullet.getBaseVelocity(self._cube, physicsClientId=self._cid)
-        inside = np.all(np.abs(pos[:2] - TRAY_CENTER[:2]) <= TRAY_INNER_HALF) and pos[2] < TRAY_CENTER[2] + TRAY_RIM
-        left, right = self._fingers_touch_cube()
-        return bool(inside and np.linalg.norm(vel) < 0.05 and not (left or right))
-
-    def _cube_dropped(self) -> bool:
-        return self._cube_pose()[0][2] < TABLE_TOP - 0.1
 
     # -- physics
     def _command_arm(self, q_target: np.ndarray) -> None:
@@ -408,6 +352,9 @@ class _PandaPickPlaceScene(gym.Env):
         self._d_tcp_cube = float(np.linalg.norm(tcp[:3, 3] - cube_pos))
         self._d_cube_tray = self._transport_distance(cube_pos)
         self._misalignment = grasp_misalignment(tcp, float(cube_rpy[2]))
+        if self.reward_type == "staged":
+            self._transport_start = transport_distance(cube_pos, "over_wall")
+            self._potential = self.staged.potential("reach", self._d_tcp_cube)
         return self._observation(), self._info(None)
 
     def _info(self, termination, **extra) -> dict:
@@ -468,6 +415,8 @@ class _PandaPickPlaceScene(gym.Env):
                 "goal": goal,
                 "moves": -self._moves * (1.0 - goal),
             }
+        elif self.reward_type == "staged":
+            terms = self._staged_terms(violation, success, path_length, held, d_tcp_cube, cube_pos)
         else:
             w = self.shaped
             # earlier collisions point at worse plans and cost more (Section 4.4, "critical rewards")
@@ -498,6 +447,22 @@ class _PandaPickPlaceScene(gym.Env):
                 terms["forfeit"] = -w.violation_forfeit * self._progress_paid
         self._d_tcp_cube, self._d_cube_tray, self._misalignment = d_tcp_cube, d_cube_tray, misalignment
         return float(sum(terms.values())), terms
+
+    def _stage(self, violation: bool, success: bool, held: bool) -> str:
+        if violation:
+            return "violation"
+        if success:
+            return "success"
+        if held:
+            return "held"
+        return "grip" if not self._gripper_open and self.grasp_flag() else "reach"
+
+    def _staged_terms(self, violation: bool, success: bool, path_length: float, held: bool, d_tcp_cube: float,
+                      cube_pos) -> dict:
+        terms, self._potential = staged_terms(
+            self.staged, self._stage(violation, success, held), (self._moves - 1) / max(self.max_moves - 1, 1),
+            path_length, d_tcp_cube, transport_distance(cube_pos, "over_wall"), self._transport_start, self._potential)
+        return terms
 
     def _check_action(self, action) -> np.ndarray:
         if self._terminal:
@@ -561,7 +526,12 @@ class PandaPickPlaceWallIKEnv(_PandaPickPlaceScene):
     max_moves = IK_MAX_MOVES
 
     def __init__(self, reward: str = "naive", ik_options: dict | None = None, joint_speed: float = IK_JOINT_SPEED,
-                 **kwargs):
+                 grasped_start: float = 0.0, **kwargs):
+        if isinstance(grasped_start, bool) or not isinstance(grasped_start, (int, float)) \
+                or not 0.0 <= grasped_start <= 1.0:
+            raise ValueError(f"grasped_start must be a share in [0, 1] (of the resets that start from the scripted "
+                             f"grasp), got {grasped_start!r}")
+        self.grasped_start = float(grasped_start)
         if isinstance(joint_speed, bool) or not isinstance(joint_speed, (int, float)) or not math.isfinite(joint_speed) \
                 or not 0 < joint_speed <= FRANKA_MIN_JOINT_SPEED:
             raise ValueError(f"joint_speed must lie in (0, {FRANKA_MIN_JOINT_SPEED}] rad/s (Franka's smallest joint "
@@ -580,6 +550,23 @@ class PandaPickPlaceWallIKEnv(_PandaPickPlaceScene):
             self.ik_options.update(ik_options)
         # fail on bad options now rather than in the middle of an episode
         next(K.ik_iterates(K.forward_kinematics(HOME), HOME, **self.ik_options))
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """The task's start; with ``grasped_start`` > 0 that share of the resets (drawn from the env's
+        random stream after the cube's start, and only then) goes on to the state the scripted solution
+        reaches after its first :data:`GRASPED_START_MOVES` moves (above the cube, grasp, lift above
+        the wall's height), with those moves counted and their rewards not paid: the episode is the rest
+        of a task episode. Should the scripted grasp fail, the reset falls back to a fresh task start."""
+        obs, info = super().reset(seed=seed, options=options)
+        if self.grasped_start and self.np_random.uniform() < self.grasped_start:
+            for _ in range(GRASPED_START_MOVES):
+                obs, _, terminated, truncated, _ = self.step(scripted_ik_policy(self.euler_observation()))
+                if terminated or truncated:
+                    break
+            if self._terminal or not self._cube_held():
+                return super().reset(options=options)
+            obs, info = self._observation(), self._info(None, grasped_start=True)
+        return obs, info
 
     def _drive_to(self, q_goal: np.ndarray, deadline: float) -> tuple[bool, bool]:
         """Move the joint targets to ``q_goal`` at ``joint_speed``; returns (collided, timed_out).

@@ -1,6 +1,17 @@
-"""The shaped reward of Section 4.4: its weights and the gripper's misalignment with the cube.
+"""The shaped and staged rewards of Section 4.4: their weights, the staged reward's terms and the
+gripper's misalignment with the cube.
 
 Re-exported by :mod:`envs.panda.pick_place`, which computes the terms (it holds the scene's state).
+
+``"shaped"`` (:class:`ShapedReward`): costs (a constant per move and the joint path length of the
+move), a collision penalty that is harsher early in the episode than late, one-off bonuses for
+gripping the cube (off by default) and for lifting it, a success bonus, and "ambivalent" progress
+terms: progress of the TCP towards the cube and (off by default) of its alignment with a grasp while
+the cube is not held, progress of the cube towards the tray while it is held (in a straight line, or
+optionally along the shortest path over the wall), and (off by default) the episode's progress taken
+back when a move ends in a violation. ``"staged"`` (:class:`StagedReward`, issue 37's H3): the change
+of a stage potential (reach, grip, held and carried over the wall, success) less costs, a crash ending
+in potential 0 and a collision penalty.
 
 Section 4.4 names four kinds of sub-reward: costs, "critical" rewards (collisions, harsher early
 than late), positive rewards ("successfully gripping the target object and moving it towards the
@@ -143,3 +154,107 @@ def transport_distance(cube_pos, path: str = "straight") -> float:
     r_a = math.hypot(wall_y - a[1], crest_z - a[2])
     r_b = math.hypot(b[1] - wall_y, crest_z - b[2])
     return math.hypot(b[0] - a[0], r_a + r_b)
+
+
+@dataclass(frozen=True)
+class StagedReward:
+    """Weights of the staged reward (issue 37's H3; ``reward="staged"``): Section 4.4's factors paid by
+    the *stage* the state is in, as robosuite's staged rewards (reach, grasp, lift, hover), rather than
+    by one-off bonuses that are kept whatever happens next.
+
+    Each state has a potential Φ (its stage's value):
+
+    - not gripped: ``reach * (1 - tanh(reach_scale * d))``, d the TCP-to-cube distance [m] (the
+      "ambivalent" distance term: it counts only in this stage). robosuite's reach stage uses a scale
+      of 10, which is flat beyond about 25 cm; the default 3 still slopes at the distance of the
+      workspace's centre from the cube (about 0.35 m: 1 - tanh(1.05) = 0.22), where an untrained
+      policy's targets lie;
+    - gripped (the gripper closed with both fingers on the cube, the cube on the table): ``grip``;
+    - held (gripped and off the table): from ``lift`` up to ``carry`` as the cube's distance to the tray,
+      measured along the shortest path over the wall (:func:`transport_distance`, ``"over_wall"``),
+      shrinks from its value at the episode's start to 0: ``lift + (carry - lift) * clip(1 - D / D0, 0, 1)``;
+    - the success state: ``success``.
+
+    A move is paid ``Φ(after) - Φ(before) - move_cost - effort_cost * (joint path length [rad])``, so an
+    episode's progress terms telescope to Φ(end) - Φ(start): losing a stage (dropping the cube) takes its
+    value back, and no stage pays twice. A move that ends in a violation (collision, move time-out) ends
+    in Φ = 0 and costs the collision penalty on top, falling linearly from ``collision_early`` at the
+    first move to ``collision_late`` at the last ("heavily penalized", harsher early than late,
+    Section 4.4): a crash keeps no progress, so every crash returns less than any episode that ends
+    without one, as long as the penalty exceeds the move costs of the moves the crash saves (checked:
+    ``collision_late > move_cost * 8``, the IK env's move budget). This is potential-based shaping (Ng,
+    Harada and Russell 1999) of the sparse reward "success minus collision".
+
+    Checks: every field a finite number >= 0, ``reach < grip < lift <= carry < success``.
+    """
+
+    move_cost: float = 0.1
+    effort_cost: float = 0.02
+    collision_early: float = 5.0
+    collision_late: float = 2.0
+    reach: float = 1.0
+    reach_scale: float = 3.0
+    grip: float = 2.0
+    lift: float = 3.0
+    carry: float = 7.0
+    success: float = 10.0
+
+    def __post_init__(self):
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise ValueError(f"StagedReward.{name} must be a finite number >= 0, got {value!r}")
+            object.__setattr__(self, name, float(value))
+        if not self.reach < self.grip < self.lift <= self.carry < self.success:
+            raise ValueError(f"StagedReward's stage values must rise with the stage, reach < grip < lift <= carry < "
+                             f"success; got {self.reach}, {self.grip}, {self.lift}, {self.carry}, {self.success}")
+        if min(self.collision_early, self.collision_late) <= 8 * self.move_cost:
+            raise ValueError(f"StagedReward's collision penalties ({self.collision_early}, {self.collision_late}) must "
+                             f"exceed 8 moves' cost (8 x {self.move_cost}), or a crash could save more than it costs")
+
+    def potential(self, stage: str, d_tcp_cube: float = 0.0, transport: float = 0.0, transport_start: float = 1.0) -> float:
+        """Φ of a state in ``stage`` (``"reach"``, ``"grip"``, ``"held"``, ``"success"`` or ``"violation"``)."""
+        if stage == "reach":
+            return self.reach * (1.0 - math.tanh(self.reach_scale * d_tcp_cube))
+        if stage == "grip":
+            return self.grip
+        if stage == "held":
+            share = 1.0 - transport / transport_start if transport_start > 0 else 1.0
+            return self.lift + (self.carry - self.lift) * min(1.0, max(0.0, share))
+        if stage == "success":
+            return self.success
+        if stage == "violation":
+            return 0.0
+        raise ValueError(f"unknown stage {stage!r}; accepted: reach, grip, held, success, violation")
+
+
+def reward_weights(cls: type, value, name: str):
+    """A reward's weights from an env keyword: ``None`` (the defaults), an instance of ``cls``, or a
+    mapping of its fields (e.g. from a YAML config; an unknown field is an error naming it)."""
+    if value is None:
+        return cls()
+    if isinstance(value, dict):
+        fields = set(cls.__dataclass_fields__)
+        bad = sorted(set(value) - fields)
+        if bad:
+            raise ValueError(f"unknown {cls.__name__} field(s) {bad}; accepted: {', '.join(sorted(fields))}")
+        return cls(**value)  # checks and converts each value
+    if not isinstance(value, cls):
+        raise ValueError(f"{name} must be a {cls.__name__} or a mapping of its fields, got {type(value).__name__}")
+    return value
+
+
+def staged_terms(w: StagedReward, stage: str, move_share: float, path_length: float, d_tcp_cube: float,
+                 transport: float, transport_start: float, potential_before: float) -> tuple[dict, float]:
+    """The staged reward's terms for a move ending in ``stage`` (``move_share``: (moves - 1) / (max
+    moves - 1), where the collision penalty lies between its early and late values) and the potential
+    after the move."""
+    collision = w.collision_early + (w.collision_late - w.collision_early) * move_share
+    phi = w.potential(stage, d_tcp_cube, transport, transport_start)
+    terms = {
+        "move_cost": -w.move_cost,
+        "effort": -w.effort_cost * path_length,
+        "collision": -collision if stage == "violation" else 0.0,
+        "stage": phi - potential_before,
+    }
+    return terms, phi

@@ -7,7 +7,16 @@ from pathlib import Path
 
 from harness import plotting
 from harness.report import Artefact, ReportContext, computed_once, drawn_by
-from reproductions.ch4 import env_speed, fig_2_1_4_1_4_2, fig_4_3_4_4, narrowness, search, smoothness, termination
+from reproductions.ch4 import (
+    env_speed,
+    fig_2_1_4_1_4_2,
+    fig_4_3_4_4,
+    narrowness,
+    search,
+    smoothness,
+    termination,
+    why_no_learning,
+)
 
 GLANCE = ("PPO-IK solves the task sooner", "PPO-IK moves more smoothly")  # shown in the README
 HEADLINE = "Fig 4.3"  # drawn under the report's Answers: PPO-IK against PPO over wall-clock time
@@ -76,7 +85,7 @@ NOTES = """
 """
 
 
-def build(ctx: ReportContext) -> list[Artefact]:
+def build(ctx: ReportContext) -> tuple[list[Artefact], str]:
     arts: list[Artefact] = []
     # the renders are computed, not read from records: stored with their inputs' fingerprint (the scene's code),
     # so that a redraw on another CPU keeps them byte-identical
@@ -87,4 +96,5 @@ def build(ctx: ReportContext) -> list[Artefact]:
         arts += drawn_by(script, script.build(ctx))
     order = ["Fig 2.1", "Fig 4.1", "Fig 4.2", "Fig 4.3", "Fig 4.4", termination.ID, smoothness.ID, narrowness.ID, search.ID,
              env_speed.ID]
-    return sorted(arts, key=lambda a: order.index(a.id) if a.id in order else len(order))
+    arts = sorted(arts, key=lambda a: order.index(a.id) if a.id in order else len(order))
+    return arts, NOTES.rstrip() + "\n" + why_no_learning.section(ctx)
