@@ -206,18 +206,19 @@ def test_ch7_verdicts_follow_the_records():
                              "fit_wall_time_s": 4.0 if algo != "single" else 1.0})
         return pd.DataFrame(rows)
 
-    slight = runs({"lsb": [51, 52, 53], "lsb_nodiv": [50, 50, 50], "single": [50, 51, 52], "single_big": [55, 56, 57],
-                   "bagging": [54, 54, 54]})
+    # per-seed differences vary a little (identical differences give no interval)
+    slight = runs({"lsb": [51, 52.5, 53.2], "lsb_nodiv": [50, 51, 51.5], "single": [50, 51, 52],
+                   "single_big": [55, 56.4, 57], "bagging": [54, 54.3, 54.1]})
     q = "quick"
     assert verdicts.thesis_verdict(slight, profile=q)[0].label == "supported"
     assert verdicts.diversity_verdict(slight, profile=q).label == "supported"
     assert "at this budget" in verdicts.diversity_verdict(slight, profile=q).cell()
-    strong = runs({"lsb": [60, 61, 62], "lsb_nodiv": [63, 64, 65], "single": [50, 51, 52], "single_big": [55, 56, 57],
-                   "bagging": [54, 54, 54]})
+    strong = runs({"lsb": [60, 61.4, 62.1], "lsb_nodiv": [63, 64.5, 65.2], "single": [50, 51, 52],
+                   "single_big": [55, 56.4, 57], "bagging": [54, 54.3, 54.1]})
     assert verdicts.thesis_verdict(strong, profile=q)[0].label == "mixed"  # a reduction, and worth its cost
     assert verdicts.diversity_verdict(strong, profile=q).label == "contradicted"
-    none = runs({"lsb": [49, 50, 51], "lsb_nodiv": [49, 50, 51], "single": [50, 51, 52], "single_big": [55, 56, 57],
-                 "bagging": [54, 54, 54]})
+    none = runs({"lsb": [49, 50.4, 51.1], "lsb_nodiv": [49, 50, 51], "single": [50, 51, 52],
+                 "single_big": [55, 56.4, 57], "bagging": [54, 54.3, 54.1]})
     assert verdicts.thesis_verdict(none, profile=q)[0].label == "mixed"  # no reduction at all
     few = slight[slight["seed"] < 2]
     assert verdicts.thesis_verdict(few, profile=q)[0].label == "not resolved"
