@@ -18,8 +18,10 @@ from harness.versions import recorded_probe, speed_probe
 # steps/s on Hopper-v4 (one core, updates included); heavier envs are scaled by ENV_FACTOR.
 # dsact, sql: chapter 3's quick records (66 and 81 steps/s beside a second job); crossq: the paper's
 # (2048, 2048) critics (chapter 3's config), 0.9 steps/s measured beside two other jobs, so about 1 on
-# one core of its own; with (256, 256) critics it runs at about 45.
-DEFAULT_STEPS_PER_S = {"sac": 60.0, "td3": 100.0, "ddpg": 110.0, "ppo": 700.0, "tqc": 35.0, "cdsac": 60.0,
+# one core of its own; with (256, 256) critics it runs at about 45. cdsac: its default oneDNN kernels,
+# 1.36x SB3's SAC on Hopper-v4 and 1.57x on Humanoid-v4 in one run of bench/bench_cdsac.py on an idle
+# core (90 and 59 steps/s; eager kernels, as chapter 3's earlier records, about SAC's rate).
+DEFAULT_STEPS_PER_S = {"sac": 60.0, "td3": 100.0, "ddpg": 110.0, "ppo": 700.0, "tqc": 35.0, "cdsac": 80.0,
                        "dsact": 65.0, "sql": 80.0, "crossq": 1.0}
 ENV_FACTOR = {"Humanoid-v4": 0.55, "Ant-v4": 0.8}
 # Fixed cost per job: interpreter start, imports, env construction.
