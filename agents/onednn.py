@@ -156,7 +156,7 @@ def use_onednn(module: nn.Module, enabled: bool) -> None:
 
     Switched on, plain ``nn.Linear`` layers (SB3's actor) become :class:`Linear`, which keeps their
     parameters, state dict keys and random initialisation (the class changes, nothing is rebuilt);
-    layers with an ``onednn`` attribute (:class:`agents.cdsac.policies.StackedLinear`) have it set.
+    layers with an ``onednn`` attribute (:class:`agents.gaussian_critic.StackedLinear`) have it set.
     """
     for layer in module.modules():
         if type(layer) is nn.Linear and enabled:

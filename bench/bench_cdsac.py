@@ -107,7 +107,7 @@ class PlainTorchAgent:
         from torch import nn
 
         from agents.cdsac.losses import cramer_gaussian_fast
-        from agents.cdsac.policies import StackedLinear
+        from agents.gaussian_critic import StackedLinear
 
         th.manual_seed(seed)
         self.th, self.loss = th, cramer_gaussian_fast

@@ -96,3 +96,12 @@ def test_envs_and_agents_never_import_the_harness_and_the_harness_never_a_chapte
 def test_no_module_is_longer_than_about_600_lines():
     long = {str(p.relative_to(ROOT)): n for p in MODULES.values() if (n := len(p.read_text().splitlines())) > MAX_LINES}
     assert not long, f"modules over {MAX_LINES} lines, to split by what they hold: {long}"
+
+
+def test_the_peers_never_import_c_dsac():
+    """DSAC-T and SQL share C-DSAC's Gaussian critic through agents.gaussian_critic, never through
+    agents.cdsac: changing the thesis's method must not silently change its peers."""
+    bad = sorted(f"{a} -> {b}" for graph in (TOP, INNER) for a in graph for b in graph[a]
+                 if a.startswith(("agents.dsact", "agents.sql")) and b.startswith("agents.cdsac"))
+    assert not bad, bad
+    assert "agents.gaussian_critic" in TOP["agents.dsact.policies"]

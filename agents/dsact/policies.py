@@ -2,7 +2,7 @@
 
 The actor is Stable-Baselines3's SAC actor (tanh-Gaussian, reparameterised). DSAC-T also keeps a
 Polyak-averaged *target actor* π_φ̄, from which the next action a' of the target is drawn. The
-critics are C-DSAC's batched Gaussian critics (:class:`agents.cdsac.policies.Critic`), which output
+critics are the batched Gaussian critics C-DSAC uses too (:class:`agents.gaussian_critic.Critic`), which output
 (batch, n_critics, 2) = (Q, σ) with σ = σ_min + softplus(x) clamped at σ_max; DSAC-T's own critic
 uses σ = softplus(x) (repository Jingliang-Duan/DSAC-v2, networks/mlp.py), so σ_min here is only a
 floor that keeps σ > 0.
@@ -24,7 +24,7 @@ from stable_baselines3.common.type_aliases import Schedule
 from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import nn
 
-from agents.cdsac.policies import Critic, check_sigma_bounds
+from agents.gaussian_critic import Critic, check_sigma_bounds
 
 #: Bounds of the critics' standard deviation: the DSAC-T repository's log-std bounds ±8.
 SIGMA_MIN = math.exp(-8.0)
