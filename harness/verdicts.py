@@ -186,6 +186,11 @@ def t_interval(values: Sequence[float]) -> tuple[float, float]:
     return float(v.mean() - half), float(v.mean() + half)
 
 
+def _welch_df(sa: float, sb: float, na: int, nb: int) -> float:
+    """Welch–Satterthwaite degrees of freedom of two squared standard errors ``sa``, ``sb`` (of na, nb runs)."""
+    return (sa + sb) ** 2 / ((sa ** 2 / (na - 1) if sa else 0.0) + (sb ** 2 / (nb - 1) if sb else 0.0))
+
+
 def welch_interval(a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
     """95 % Welch interval of mean(a) − mean(b) (unpaired arms, variances not assumed equal; the
     Welch–Satterthwaite degrees of freedom); NaN when an arm has fewer than 2 runs or neither has spread."""
@@ -193,7 +198,7 @@ def welch_interval(a: Sequence[float], b: Sequence[float]) -> tuple[float, float
     if _no_interval(va, vb):
         return float("nan"), float("nan")
     sa, sb = va.var(ddof=1) / va.size, vb.var(ddof=1) / vb.size
-    df = (sa + sb) ** 2 / ((sa ** 2 / (va.size - 1) if sa else 0.0) + (sb ** 2 / (vb.size - 1) if sb else 0.0))
+    df = _welch_df(sa, sb, va.size, vb.size)
     half = _t_quantile(float(df)) * float(np.sqrt(sa + sb))
     d = float(va.mean() - vb.mean())
     return d - half, d + half
@@ -215,7 +220,7 @@ def ratio_interval(a: Sequence[float], b: Sequence[float], paired: bool) -> tupl
         t = _t_quantile(va.size - 1)
     else:
         saa, sbb, sab = float(va.var(ddof=1) / va.size), float(vb.var(ddof=1) / vb.size), 0.0
-        df = (saa + sbb) ** 2 / ((saa ** 2 / (va.size - 1) if saa else 0.0) + (sbb ** 2 / (vb.size - 1) if sbb else 0.0))
+        df = _welch_df(saa, sbb, va.size, vb.size)
         t = _t_quantile(float(df))
     # (ma − r mb)² ≤ t² (saa − 2 r sab + r² sbb): a quadratic A r² + B r + C ≤ 0
     A, B, C = mb ** 2 - t ** 2 * sbb, -2 * (ma * mb - t ** 2 * sab), ma ** 2 - t ** 2 * saa
