@@ -667,3 +667,20 @@ experiments:
       smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *per_dim_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}}
       medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 4096, eval_freq: 512, checkpoint_freq: 1024,
                hyperparams: {ppo_ik_t25: {policy_kwargs: *per_dim_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}, estimated_steps_per_s: {ppo_ik_t25: 12}}
+  # H5, budget (asked only after the others). (a) No new runs: is the claim arm's return still rising at the
+  # end of its hour? Rule: per seed, the least-squares slope of the evaluation return against moves over the
+  # second half of the run; "still rising" if the one-arm Student-t 95 % interval of the mean slope (5 seeds)
+  # lies above 0, "flat or falling" if it lies below +1 return per 10k moves (no rise that would matter within
+  # the remaining thesis-scale budget), else "not resolved". (b) The candidate default (H1+H2+H3, why_combined's
+  # setting) at four times the screening budget, 16384 moves (a third of a claim arm's), by the training arms'
+  # rule with the claim arm's lift rate at <= 16384 moves as its baseline.
+  why_budget:
+    kind: rl
+    description: "Issue 37 H5: why_combined's setting (relative observation, VecNormalize, per-dimension std, staged reward) with 16384 moves"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *per_dim_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}}
+      medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 16384, eval_freq: 1024, checkpoint_freq: 2048,
+               hyperparams: {ppo_ik_t25: {policy_kwargs: *per_dim_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}, estimated_steps_per_s: {ppo_ik_t25: 12}}
