@@ -204,7 +204,7 @@ def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_read
     md = why_no_learning.section(ReportContext("ch4", "smoke", tmp_path, cfg, {}, tmp_path))
     assert "## Why no agent learns the task" in md
     assert "under the staged reward it holds on every start: **confirmed**" in md
-    assert md.count("**not run yet**") == 6  # five training arms and the scripted-noise half of H2
+    assert md.count("**not run yet**") == 7  # six training arms and the scripted-noise half of H2
     assert "`crash_tray_rim`" in md and "the order breaks" in md
 
 
@@ -331,6 +331,27 @@ def test_training_arm_rule():
 
     assert first_lift_moves(_arm_curve([[0] * 4] * 3, [[0, 0, 1, 1], [0, 0, 0, 0], [0, 1, 0, 0]])) == [1024, 1536]
     assert first_lift_moves(pd.DataFrame()) == []
+
+
+def test_late_slope_rule_against_scipy_linregress():
+    from scipy import stats
+
+    from reproductions.ch4.why_no_learning import FLAT_SLOPE, SLOPE_PER, late_slopes, rising_outcome
+
+    rng = np.random.default_rng(0)
+    steps = np.arange(1, 17) * 3072
+    rows, want = [], []
+    for seed in range(5):
+        ret = 2.0 + 3e-4 * steps + rng.normal(0, 0.5, steps.size)
+        rows += [{"seed": seed, "step": int(s), "eval_return_mean": float(r)} for s, r in zip(steps, ret)]
+        want.append(stats.linregress(steps[8:], ret[8:]).slope * SLOPE_PER)  # the second half, 8 of 16
+    got = late_slopes(pd.DataFrame(rows))
+    assert got == pytest.approx(want)
+    assert rising_outcome(got).startswith("**still rising**")  # 3 per 10k moves, clearly above 0
+    assert rising_outcome([0.1, -0.2, 0.05, 0.0, -0.1]).startswith("**flat or falling**")
+    assert rising_outcome([FLAT_SLOPE * 3, -FLAT_SLOPE, FLAT_SLOPE, 0.0, 2.0]).startswith("**not resolved** (mean")
+    assert rising_outcome([1.0, 2.0]).startswith("**not resolved** (2 of")
+    assert "none: identical runs" in rising_outcome([0.5] * 5)
 
 
 def test_noise_dims_rule():

@@ -3,8 +3,9 @@ and the searches' failure, the recorded experiment that tests it, the rule for i
 ``config.yaml`` before the runs) and what the records say.
 
 Drawn from the records of ``why_observation``, ``why_exploration``, ``why_staged``, ``why_grasped_start``,
-``why_combined`` (training arms: ppo_ik_t25 with one change each, seeds 200-202), ``why_noise_dims`` and
-``reward_order`` (no learner), and of the claim arm ``ppo_ik`` as the training arms' baseline. A
+``why_combined`` (training arms: ppo_ik_t25 with one change each, seeds 200-202), ``why_budget`` (H5: the
+combined setting at four times their moves), ``why_noise_dims`` and ``reward_order`` (no learner), and of
+the claim arm ``ppo_ik`` as the training arms' baseline (at each arm's own budget) and for H5's slope. A
 hypothesis whose runs have no records yet says so; a training arm with fewer than
 :data:`harness.verdicts.MIN_RUNS` complete runs is "not resolved".
 """
@@ -13,11 +14,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pandas as pd
 
 from harness.aggregate import load_curves, load_records
 from harness.report import ReportContext, md_table
-from harness.verdicts import MIN_RUNS
+from harness.verdicts import MIN_RUNS, t_interval
 from reproductions.ch4 import common
 
 BASELINE = "ppo_ik"  # the claim arm: ppo_ik_t25 on the fixed start, transport over the wall, 49152 moves
@@ -28,9 +30,14 @@ ARMS = [
     ("why_staged", "H3", "staged reward in place of the shaped one"),
     ("why_grasped_start", "H4", "half the training resets from the scripted grasp (a departure from the thesis)"),
     ("why_combined", "H1+H2+H3", "all three faithful changes together"),
+    ("why_budget", "H5 (b)", "H1+H2+H3 with four times the moves"),
 ]
 #: every experiment of the section (smoke and medium profiles only, on seeds no reported run uses)
 EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order")
+#: H5 (a)'s rule: a mean slope (return per 10k moves over a run's second half) whose interval lies below
+#: this is "flat or falling": no rise that would matter within a thesis-scale budget
+FLAT_SLOPE = 1.0
+SLOPE_PER = 10_000
 LEARNS_SHARE = 2 / 3  # of an arm's seeds that must reach a success rate >= common.SOLVED in some evaluation
 NOISE_LEVEL = 0.15  # the std at which why_noise_dims compares the groups of dimensions
 SHAPED_OF = "ppo_ik_t25"
@@ -89,6 +96,33 @@ def first_lift_moves(cur: pd.DataFrame) -> list[int]:
     return sorted(out)
 
 
+def late_slopes(cur: pd.DataFrame) -> list[float]:
+    """Per seed: the least-squares slope of the evaluation return against moves over the run's second half
+    (its last ``ceil(n / 2)`` evaluations), in return per :data:`SLOPE_PER` moves."""
+    out = []
+    for _, run in cur.groupby("seed") if not cur.empty else []:
+        late = run.tail(math.ceil(len(run) / 2))
+        x, y = pd.to_numeric(late["step"]).to_numpy(float), pd.to_numeric(late["eval_return_mean"]).to_numpy(float)
+        if len(late) >= 2 and np.ptp(x) > 0:
+            out.append(float(np.polyfit(x, y, 1)[0]) * SLOPE_PER)
+    return out
+
+
+def rising_outcome(slopes: list[float]) -> str:
+    """H5 (a)'s rule (config.yaml, before the analysis): the one-arm Student-t 95 % interval of the mean
+    late slope above 0: "still rising"; below :data:`FLAT_SLOPE`: "flat or falling"; else "not resolved"."""
+    if len(slopes) < MIN_RUNS:
+        return f"**not resolved** ({len(slopes)} of {MIN_RUNS} runs)"
+    lo, hi = t_interval(slopes)
+    ci = (f"mean slope {np.mean(slopes):+.2f} return per {SLOPE_PER:,} moves, 95 % CI "
+          + ("none: identical runs" if lo != lo else f"[{lo:+.2f}, {hi:+.2f}]") + f", n = {len(slopes)}")
+    if lo > 0:
+        return f"**still rising** ({ci})"
+    if hi < FLAT_SLOPE:
+        return f"**flat or falling** ({ci})"
+    return f"**not resolved** ({ci})"
+
+
 def training_outcome(arm: dict | None, base_lift: float) -> str:
     """The training arms' rule (config.yaml, before the runs)."""
     if arm is None:
@@ -120,6 +154,12 @@ def noise_dims_outcome(cur: pd.DataFrame, env_labels: dict[str, str]) -> tuple[s
     if seen < 2:
         return "**not resolved** (fewer than both starts recorded)", "; ".join(parts)
     return ("**confirmed**" if ok else "**ruled out**"), "; ".join(parts)
+
+
+def _budget(ctx: ReportContext, experiment: str) -> int:
+    """An arm's moves in this report's profile (0 where it has no such profile)."""
+    prof = ctx.cfg["experiments"][experiment]["profiles"].get(ctx.profile) or {}
+    return int(prof.get("total_timesteps", 0))
 
 
 def _reward_envs(ctx: ReportContext, recs: pd.DataFrame) -> list[tuple[str, str, bool]]:
@@ -191,13 +231,13 @@ def section(ctx: ReportContext) -> str:
     recs = load_records(ctx.results_root, ctx.profile, ctx.chapter)
     if recs.empty or not recs["experiment"].isin(EXPERIMENTS).any():
         return ""
-    budget = max((ctx.cfg["experiments"][a[0]]["profiles"].get(ctx.profile) or {}).get("total_timesteps", 0)
-                 for a in ARMS if ctx.profile in ctx.cfg["experiments"][a[0]]["profiles"])
+    budgets = {e: _budget(ctx, e) for e, _, _ in ARMS}
+    screen = budgets["why_combined"] or max(budgets.values())  # the screening budget of H1-H4's arms
     base_cur = _curves(ctx, BASELINE)
     base_all = arm_stats(base_cur)
     lifts = first_lift_moves(base_cur)
-    base = arm_stats(base_cur, budget=budget)
-    base_lift = base["lift_last"] if base else float("nan")
+    base_at = {b: arm_stats(base_cur, budget=b) for b in sorted(set(budgets.values()))}
+    base_lift = {b: (a["lift_last"] if a else float("nan")) for b, a in base_at.items()}
     arms = {e: arm_stats(_curves(ctx, e)) for e, _, _ in ARMS}
 
     def row(label, a):
@@ -206,8 +246,8 @@ def section(ctx: ReportContext) -> str:
         return [label, str(a["runs"]), f"{a['moves']:,}", f"{a['reached']} of {a['runs']}", _pct(a["best_success"]),
                 _pct(a["lift_last"]), _pct(a["crash_last"]), _num(a["return_last"])]
 
-    rows = [row(f"baseline: claim arm `{BASELINE}`, whole run", base_all),
-            row(f"baseline: claim arm `{BASELINE}`, evaluations at ≤ {budget:,} moves", base)]
+    rows = [row(f"baseline: claim arm `{BASELINE}`, whole run", base_all)]
+    rows += [row(f"baseline: claim arm `{BASELINE}`, evaluations at ≤ {b:,} moves", a) for b, a in base_at.items()]
     rows += [row(f"{h}: `{e}` ({what})", arms[e]) for e, h, what in ARMS]
     header = ["arm", "runs", "moves", f"seeds with success ≥ {common.SOLVED} in some evaluation", "best success (mean of seeds)",
               "cube lifted, last 3 evaluations", "crash, last 3 evaluations", "return, last 3 evaluations (own reward)"]
@@ -217,53 +257,57 @@ def section(ctx: ReportContext) -> str:
              "`config.yaml` before the runs; the outcome is computed from the records "
              "(`reproductions/ch4/why_no_learning.py`). The training arms are `ppo_ik_t25` (the claim arms' PPO-IK "
              f"setting) on the claim arms' task (fixed start, transport over the wall) with one change each and "
-             f"{budget:,} moves, 1/12 of a claim arm's budget, evaluated from the task's start; their baseline is "
-             "the claim arm itself. Training-arm rule: **learns the task** if at least 2 of its 3 seeds reach a "
-             f"success rate ≥ {common.SOLVED} in some evaluation; else **lifts more, does not learn** if its lift "
-             f"rate over the last 3 evaluations is above the claim arm's at ≤ {budget:,} moves "
-             f"({_pct(base_lift)}); else **not shown at this budget**; with fewer than {MIN_RUNS} runs, "
-             "**not resolved**. The returns are each arm's own reward (not comparable across rewards).", "",
+             f"{screen:,} moves (a screening budget), evaluated from the task's start; their baseline is "
+             "the claim arm itself at the same number of moves. Training-arm rule: **learns the task** if at least "
+             f"2 of its 3 seeds reach a success rate ≥ {common.SOLVED} in some evaluation; else **lifts more, does "
+             "not learn** if its lift rate over the last 3 evaluations is above the claim arm's over its last 3 "
+             "evaluations at or before the arm's budget ("
+             + ", ".join(f"{_pct(v)} at ≤ {b:,} moves" for b, v in base_lift.items())
+             + f"); else **not shown at this budget**; with fewer than {MIN_RUNS} runs, **not resolved**. The "
+             "returns are each arm's own reward (not comparable across rewards).", "",
              md_table(header, rows), ""]
     labels = {e: (ctx.cfg["envs"].get(e) or {}).get("label", e) for e in ctx.cfg["envs"]}
     nd_outcome, nd_rates = noise_dims_outcome(_curves(ctx, "why_noise_dims"), labels)
     rw_outcome, rw_lines = reward_section(ctx)
-    out = training_outcome
+    def out(e: str) -> str:
+        return training_outcome(arms[e], base_lift.get(budgets[e], float("nan")))
+
     hyps = [
         ("H1, the observation.", "The default observation's TCP roll sits at ±π for the top-down grasp, so it "
          "jumps by 2π between moves of the scripted solution, and it has no "
          "relative vectors and no grasp flag. The `relative` observation (`envs/panda/observation.py`, both envs) "
          "has none of that (tested: no entry jumps by π or more along the scripted episodes; a 1e-3 change of the "
          "TCP pose moves it by less than 1e-2; the grasp flag is 1 while held, 0 on the table).",
-         f"`why_observation` by the training-arm rule: {out(arms['why_observation'], base_lift)}."),
+         f"`why_observation` by the training-arm rule: {out('why_observation')}."),
         ("H2, exploration per dimension.", "The solution's basin is narrow in position, wide in orientation, and "
          "PPO's one std for all dimensions explores position at the orientation's scale.",
          f"(a) `why_noise_dims`, the scripted solution with noise of std {NOISE_LEVEL} on one group of dimensions: "
          "**confirmed** (position is the narrow dimension) if on both starts position-only noise succeeds less than "
          f"half as often as orientation-only and as gripper-only noise: {nd_outcome}"
          + (f" ({nd_rates})" if nd_rates else "") + ". (b) `why_exploration` by the training-arm rule: "
-         f"{out(arms['why_exploration'], base_lift)}."),
+         f"{out('why_exploration')}."),
         ("H3, the reward's geometry.", "The shaped reward's one-off bonuses and progress terms are kept whatever "
          "follows, so crashes late in the task return more than the stops before them, and a learner's plateaus "
          "(hover, grip, lift) are not ordered by progress.",
          "(a) `reward_order`, hand-written policies: **confirmed** if under the claim arms' reward the strict order "
          "success > carry over the tray and hold > carry over the wall and hold > grasp and hold > grip > hover > "
          f"every crash fails on some start, and under the staged reward it holds on every start: {rw_outcome}. "
-         f"(b) `why_staged` by the training-arm rule: {out(arms['why_staged'], base_lift)}."),
+         f"(b) `why_staged` by the training-arm rule: {out('why_staged')}."),
         ("H4, where episodes start (a separate reading, a departure from the thesis).", "After the grasp the task "
          "is easy; the grasp is the needle, and starting half the training episodes from it lets the learner see "
          "what follows.", f"`why_grasped_start` by the training-arm rule (evaluated from the task's start): "
-         f"{out(arms['why_grasped_start'], base_lift)}."),
+         f"{out('why_grasped_start')}."),
         ("H1 + H2 + H3 together.", "The three faithful changes are needed together.",
-         f"`why_combined` by the training-arm rule: {out(arms['why_combined'], base_lift)}."),
-        ("H5, budget.", "Issue 37 asks it only after the others: not tested here. For scale: the claim arm's seeds "
-         "first lift the cube in an evaluation at "
+         f"`why_combined` by the training-arm rule: {out('why_combined')}."),
+        ("H5, budget (asked only after the others).", "The claim arm's hour is too short: its curve is still "
+         "rising at the end. For scale: its seeds first lift the cube in an evaluation at "
          + (", ".join(f"{m:,}" for m in lifts) + " moves" if lifts else "no evaluation")
-         + f" ({len(lifts)} of {base_all['runs'] if base_all else 0} seeds), "
-         + (f"all beyond the training arms' {budget:,}: at this screening budget an arm could only lift or succeed "
-            "if its change shortened that several times" if lifts and min(lifts) > budget else
-            f"{sum(m <= budget for m in lifts)} of them within the training arms' {budget:,}")
-         + "; the arms' other difference from the claim arm at the same budget, how often their evaluations end "
-         "in a crash (the table's crash column), is no outcome of a rule.", ""),
+         + f" ({len(lifts)} of {base_all['runs'] if base_all else 0} seeds).",
+         "(a) no new runs: per seed the least-squares slope of the claim arm's evaluation return over the second "
+         f"half of its run; **still rising** if the Student-t 95 % interval of the mean slope lies above 0, **flat "
+         f"or falling** if it lies below {FLAT_SLOPE:g} return per {SLOPE_PER:,} moves, else **not resolved**: "
+         f"{rising_outcome(late_slopes(base_cur))}. (b) `why_budget`, the H1+H2+H3 setting with "
+         f"{budgets['why_budget']:,} moves, by the training-arm rule: {out('why_budget')}."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
