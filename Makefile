@@ -25,9 +25,9 @@ help: ## this list
 	@echo "             RESULTS=dir (the committed records; default results)  RUNS=dir (reproduce-chN's own; default runs)"
 	@echo "             AZIZ_DATA_DIR (data sets; default ../shared/data)"
 	@echo ""
-	@echo "  profiles: smoke (the pipeline in minutes, CI; numbers say nothing), quick (reduced budgets, about 2 h a"
-	@echo "  chapter on 2 cores), medium (one claim decided here, over several sessions), full (the thesis's budgets, a"
-	@echo "  Ray cluster). Jobs and CPU-hours of any of them: python -m harness run chN --profile P --dry-run"
+	@echo "  profiles: smoke (the pipeline in minutes, CI; numbers say nothing), quick (reduced budgets), medium (one"
+	@echo "  claim decided on a small machine, over several sessions), full (the thesis's budgets, a Ray cluster)."
+	@echo "  Their jobs and CPU-hours per chapter: README.md's profile table; for this machine: python -m harness run chN --profile P --dry-run"
 
 # Debian packages: libosmesa6 for MuJoCo's offscreen renders (Figure 3.3) and dataset-fashion-mnist
 # (chapters 6-7, IDX files in /usr/share/datasets/fashion-mnist). Installed when missing and we are
@@ -91,6 +91,7 @@ figures: setup ## redraw every chapter's figures, tables and REPORT.md from the 
 		if [ -d $(RESULTS)/$$p/$$ch ]; then $(PYTHON) -m harness report $$ch --profile $$p --results $(RESULTS) || exit $$?; fi; \
 	done; done
 	$(PYTHON) -m harness.report claims $(RESULTS)
+	$(PYTHON) -m harness.costs --results $(RESULTS)
 
 bench: setup ## speed and memory benchmarks, each against its named peer in the same run
 	$(PYTHON) bench/run_all.py

@@ -31,14 +31,16 @@ JOB_OVERHEAD_S = 6.0
 RANDOM_STEPS_PER_S = 1000.0
 
 
-def measured_steps_per_s(jobs: list[Job], results_root: Path, probe_now: float | None = None) -> dict[tuple[str, str], float]:
+def measured_steps_per_s(jobs: list[Job], results_root: Path, probe_now: float | None = None,
+                         rescale: bool = True) -> dict[tuple[str, str], float]:
     """Mean measured steps/s per (algo, env) among complete RL records of these experiments, and
     mean seconds per (method, data set) among complete task records.
 
     A record that holds its machine's speed probe (``host.cpu_probe_s``) is rescaled to this
     machine's: its rate times ``its probe / probe_now`` (``probe_now`` defaults to
     :func:`harness.versions.speed_probe`, taken once and only if some record has a probe). Records from
-    before the probe are taken as they are.
+    before the probe are taken as they are, and every record with ``rescale=False`` (the rates of the
+    machines that made them: :mod:`harness.costs`).
     """
     seen: dict[tuple[str, str], list[float]] = {}
     dirs = {job.record_dir(results_root).parent for job in jobs}
@@ -49,7 +51,7 @@ def measured_steps_per_s(jobs: list[Job], results_root: Path, probe_now: float |
                 continue
             probe = recorded_probe(summary)
             factor = 1.0  # this machine's time over the record's machine's
-            if probe is not None:
+            if probe is not None and rescale:
                 if probe_now is None:
                     probe_now = speed_probe()
                 factor = probe_now / probe
