@@ -153,3 +153,18 @@ def test_a_run_still_going_stays_out_of_the_hopper_measures(tmp_path):
                                                  tmp_path / "medium" / "ch3"))
     assert done[0] and {k: e.estimate for k, e in again[0].items()} == {k: e.estimate for k, e in done[0].items()}
     assert done[1] == again[1]
+
+
+@pytest.mark.skipif(not (QUICK / "ch3" / "matrix").exists(), reason="committed chapter 3 records")
+def test_kernels_note_names_each_arms_kernels_and_a_mixed_arm(tmp_path):
+    from reproductions.ch3 import claims
+
+    _copy(tmp_path, "ch3", "matrix", ("cdsac__Hopper-v4",))
+    ctx = _ctx(tmp_path, "ch3")
+    assert "Hopper-v4 eager (3 runs). Every arm ran on one implementation." in claims.kernels_note(ctx)
+    # one run's records say oneDNN: the arm now mixes kernels, and the note says so
+    run = next((tmp_path / "quick" / "ch3" / "matrix").glob("cdsac__Hopper-v4__seed1__*"))
+    for name in ("job.json", "summary.json"):
+        (run / name).write_text(json.dumps({**json.loads((run / name).read_text()), "implementation": "onednn"}))
+    note = claims.kernels_note(ctx)
+    assert "Hopper-v4 eager (2 runs), onednn (1 run)." in note and "**Mixed kernels** in the arm of Hopper-v4" in note

@@ -265,6 +265,27 @@ def evaluate(ctx: ReportContext) -> list[Verdict]:
     return out
 
 
+def kernels_note(ctx: ReportContext) -> str:
+    """Which kernels (``implementation``: recorded per run, outside the config hash) each C-DSAC arm of the
+    matrix ran with; an arm whose runs mix kernels is named as such (its spread is then not one method's)."""
+    recs = common.records(ctx)
+    if recs.empty or "implementation" not in recs:
+        return ""
+    x = recs[(recs["state"] == "complete") & (recs["algorithm"] == "cdsac") & (recs["experiment"] == "matrix")]
+    parts, mixed = [], []
+    for env, sub in x.groupby("env"):
+        counts = sub["implementation"].fillna("eager").value_counts().sort_index()
+        parts.append(f"{env} " + ", ".join(f"{k} ({n} run{'s' if n > 1 else ''})" for k, n in counts.items()))
+        if len(counts) > 1:
+            mixed.append(env)
+    if not parts:
+        return ""
+    return ("\n\n**C-DSAC's kernels** per task (`implementation`, recorded with each run; the same mathematics, "
+            "`agents/onednn.py`): " + "; ".join(parts) + "."
+            + (f" **Mixed kernels** in the arm of {', '.join(mixed)}: its runs are not all one implementation."
+               if mixed else " Every arm ran on one implementation."))
+
+
 def build(ctx: ReportContext) -> Artefact:
     verdicts = evaluate(ctx)
     budget = common.budget_of(ctx, common.records(ctx))
@@ -274,7 +295,7 @@ def build(ctx: ReportContext) -> Artefact:
           "Student-t interval (`harness/verdicts.py`); an ordering counts "
           f"only when the interval excludes 0 and each side has at least {V.MIN_RUNS} seeds. Claims about the end of 1M "
           "steps are tested only by runs of that length; claims about learning speed are tested over the steps that were "
-          "run (`reproductions/ch3/claims.py`).\n\n" + "\n".join(f"- {v}" for v in verdicts) + hopper_table(ctx))
+          "run (`reproductions/ch3/claims.py`).\n\n" + "\n".join(f"- {v}" for v in verdicts) + hopper_table(ctx) + kernels_note(ctx))
     return Artefact(ID, "The chapter's stated results, each with a verdict", "generated" if verdicts else "not run",
                     thesis="C-DSAC ahead of SAC on 4 of 5 tasks (Humanoid ≈ 5730), faster on Hopper, behind on HalfCheetah; rebuilt SAC ≈ 3000",
                     ours=V.counts(verdicts), budget=budget, markdown=md, claims=verdicts)

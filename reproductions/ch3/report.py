@@ -27,8 +27,9 @@ GLANCE = ("Humanoid:", "Hopper:")  # the claims the README shows at a glance
 HEADLINE = "Fig 3.4"  # drawn under the report's Answers: the learning curves behind most claims
 
 NOTES = """
-- **Profiles.** `smoke` checks the pipeline (hundreds of steps); `quick` is a reduced budget sized for
-  two hours on 2 cores; `full` is the thesis's protocol (1M steps, 5 seeds, evaluation every 1000 steps).
+- **Profiles.** `smoke` checks the pipeline (hundreds of steps); `quick` is a reduced budget (50k steps,
+  3 seeds); `medium` decides the Hopper and Humanoid claims at 300k steps and 5 seeds; `full` is the thesis's
+  protocol (1M steps, 5 seeds, evaluation every 1000 steps). What each costs: the README's profile table.
   Every figure carries its budget in a corner label.
 - **Learning curves** show the deterministic (mean-action) policy's return on a separately seeded
   evaluation env; shaded bands are ± 1 standard deviation over seeds, as in the thesis.
