@@ -29,15 +29,30 @@ import time
 import numpy as np
 
 
-def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0, start_region: float = 1.0,
-        noise_dims: list[int] | None = None, **env_kwargs) -> dict:
+def noise_std(noise) -> np.ndarray:
+    """``noise`` as a std per action dimension: one number >= 0 for all seven, or a list of seven."""
+    values = noise if isinstance(noise, (list, tuple)) else [noise] * 7
+    if len(values) != 7 or any(isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0
+                               for v in values):
+        raise ValueError(f"noise must be a finite number >= 0 (a standard deviation in action units) or a list of "
+                         f"seven, one per action dimension, got {noise!r}")
+    return np.asarray(values, dtype=float)
+
+
+def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float | list[float] = 0.0, start_region: float = 1.0,
+        noise_dims: list[int] | None = None, blend: float = 1.0, per_episode: bool = False, **env_kwargs) -> dict:
     """The scripted policy over ``episodes`` episodes (episode k reset with seed ``seed + k``), with
-    Gaussian noise of std ``noise`` on every action from a generator seeded with ``seed``: the same
-    seed gives the same draws at every noise level, scaled. ``noise_dims`` (action indices) puts the
-    noise on those dimensions only (the draws of the others are made and dropped, so every choice of
-    dimensions sees the same draws). ``env_kwargs`` go to the env (e.g. the shaped reward's weights)."""
-    if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not math.isfinite(noise) or noise < 0:
-        raise ValueError(f"noise must be a finite number >= 0 (a standard deviation in action units), got {noise!r}")
+    Gaussian noise of std ``noise`` (one number, or seven: one per action dimension) on every action from
+    a generator seeded with ``seed``: the same seed gives the same draws at every noise level, scaled.
+    ``noise_dims`` (action indices) puts the noise on those dimensions only (the draws of the others are
+    made and dropped, so every choice of dimensions sees the same draws). ``blend`` in [0, 1] scales the
+    scripted action towards the zero action (an untrained policy's mean: the workspace's centre, the
+    top-down orientation, the gripper command 0: closed) before the noise: 1 is the solution, 0 hovers.
+    ``per_episode`` adds each episode's return, termination and lift (``"per_episode"``).
+    ``env_kwargs`` go to the env (e.g. the shaped reward's weights)."""
+    std = noise_std(noise)
+    if isinstance(blend, bool) or not isinstance(blend, (int, float)) or not 0.0 <= blend <= 1.0:
+        raise ValueError(f"blend must be a number in [0, 1] (1: the scripted solution, 0: the zero action), got {blend!r}")
     mask = np.ones(7)
     if noise_dims is not None:
         if not noise_dims or not all(isinstance(i, int) and not isinstance(i, bool) and 0 <= i < 7 for i in noise_dims):
@@ -51,16 +66,16 @@ def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0,
     env = PandaPickPlaceWallIKEnv(reward=reward, start_region=start_region, **env_kwargs)
     rng = np.random.default_rng(seed)
     causes = collections.Counter()
-    returns = []
+    returns, episodes_out = [], []
     lifted = 0
     t0 = time.perf_counter()
     for k in range(episodes):
         obs, _ = env.reset(seed=seed + k)
         total = 0.0
         while True:
-            action = scripted_ik_policy(obs)
-            if noise:
-                action = np.clip(action + mask * noise * rng.standard_normal(action.shape), -1.0, 1.0)
+            action = blend * scripted_ik_policy(obs)
+            if std.any():
+                action = np.clip(action + mask * std * rng.standard_normal(action.shape), -1.0, 1.0)
             obs, r, terminated, truncated, info = env.step(action)
             total += r
             if terminated or truncated:
@@ -68,10 +83,12 @@ def run(episodes: int, seed: int = 0, reward: str = "naive", noise: float = 0.0,
         causes[info["termination"]] += 1
         lifted += bool(info["cube_lifted"])
         returns.append(total)
+        episodes_out.append({"return": total, "termination": str(info["termination"]), "cube_lifted": float(bool(info["cube_lifted"]))})
     env.close()
-    return {
+    extra = {"per_episode": episodes_out} if per_episode else {}
+    return {**extra,
         "episodes": episodes,
-        "noise": float(noise),
+        "noise": float(noise) if not isinstance(noise, (list, tuple)) else [float(v) for v in noise],
         "start_region": env.start_region,
         "success_rate": causes["success"] / episodes,
         "lift_rate": lifted / episodes,

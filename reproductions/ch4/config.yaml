@@ -191,6 +191,24 @@ algorithms:
       in a crash at each stage), their returns under an env's reward; on a shaped-reward env with
       ppo_ik_t25's weights (the claim arms' reward).
     params: {starts: [0], shaped_of: ppo_ik_t25}
+  # Not learners (issue 37's H6): the noisy return along the straight path in action space from the zero
+  # action (an untrained policy's mean) to the scripted solution, with a learner's initial exploration noise:
+  # the staged-reward arms' (std 0.05 on position, 0.37 on orientation and gripper: exp(-3), exp(-1)) and
+  # ppo_ik_t25's (0.36 on every dimension: exp(-1.02))
+  blend_perdim:
+    entry: reproductions.ch4.landscape:blend_sweep
+    label: zero action to scripted solution, per-dimension noise
+    source: >-
+      Not in the thesis: envs.panda.check_scripted's policy scaled by a blend in [0, 1] towards the zero action,
+      with Gaussian noise of the staged-reward arms' initial std (0.05 on position, 0.37 on orientation and
+      gripper), the returns under an env's reward; on a shaped-reward env with ppo_ik_t25's weights.
+    params: {blend: [0.0, 0.25, 0.5, 0.75, 1.0], episodes: 30, noise: [0.05, 0.05, 0.05, 0.37, 0.37, 0.37, 0.37], shaped_of: ppo_ik_t25}
+  blend_t25:
+    entry: reproductions.ch4.landscape:blend_sweep
+    label: zero action to scripted solution, ppo_ik_t25's noise
+    source: >-
+      Not in the thesis: as blend_perdim, with ppo_ik_t25's initial std (0.36 on every dimension).
+    params: {blend: [0.0, 0.25, 0.5, 0.75, 1.0], episodes: 30, noise: 0.36, shaped_of: ppo_ik_t25}
 
 # ---------------------------------------------------------------------------------------------------
 # Searches for settings that learn (issue 13), on seed 100 (never a reported seed): random search
@@ -684,3 +702,23 @@ experiments:
       smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *per_dim_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}}
       medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 16384, eval_freq: 1024, checkpoint_freq: 2048,
                hyperparams: {ppo_ik_t25: {policy_kwargs: *per_dim_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}, estimated_steps_per_s: {ppo_ik_t25: 12}}
+  # H6, the landscape an exploring learner sees (found from why_budget's runs: their deterministic policy drifts
+  # *away* from progress, return -0.70 to -0.86 over 16384 moves, never near the cube). Hypothesis: under the
+  # staged reward the heavy crash penalty (5 early, "heavily penalized") makes every step from the zero action
+  # towards the cube lose return under exploration noise (noisy targets near the cube and the table crash),
+  # so a policy-gradient learner is pushed away from the cube however long it trains; the claim arms' shaped
+  # reward (crash 1.1, approach 4.9 per metre, grasp bonus 7.4) does not push it away. No learner: blend_sweep
+  # on the two rewards (fixed start), 30 episodes per blend, paired by episode across blends. Rule: the paired
+  # difference of the return at blend 0.25 minus blend 0 under the staged reward with the per-dimension noise
+  # (the arms of why_combined and why_budget), Student-t 95 % interval over the 30 episodes: "confirmed" if it
+  # lies below 0, "ruled out" if above 0, else "not resolved"; the other three (reward, noise) pairs and the
+  # whole path are shown, not judged.
+  why_landscape:
+    kind: task
+    description: "Issue 37 H6: the noisy return from the zero action to the scripted solution, staged and shaped reward, two exploration noises"
+    algorithms: [blend_perdim, blend_t25]
+    envs: [PandaPickPlaceWallIK-staged-fixed-v0, PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {seeds: 1, algorithms: [blend_perdim], params: {blend_perdim: {blend: [0.0, 1.0], episodes: 1}}, estimated_seconds: 5}
+      medium: {seeds: [200], estimated_seconds: 240}

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from envs.panda.handwritten import POLICIES, order_holds, run_episode
-from harness.config import load_chapter, merge_kwargs
+from reproductions.ch4.landscape import shaped_kwargs
 
 
 def reward_order(ctx) -> dict:
@@ -20,13 +20,7 @@ def reward_order(ctx) -> dict:
     starts = ctx.params.get("starts")
     if not isinstance(starts, list) or not starts or not all(isinstance(s, int) and not isinstance(s, bool) for s in starts):
         raise ValueError(f"params.starts must be a non-empty list of integer env seeds, got {starts!r}")
-    kwargs = dict(ctx.dataset)
-    source = ctx.params.get("shaped_of")
-    if source and kwargs.get("reward") == "shaped":
-        algos = load_chapter(ctx.job.chapter)["algorithms"]
-        if source not in algos:
-            raise ValueError(f"params.shaped_of: unknown algorithm {source!r} of chapter {ctx.job.chapter}")
-        kwargs = merge_kwargs(kwargs, algos[source].get("env_kwargs") or {})
+    kwargs = shaped_kwargs(ctx)
     from envs.panda.pick_place import PandaPickPlaceWallIKEnv  # PyBullet prints a banner when it loads
 
     env = PandaPickPlaceWallIKEnv(**kwargs)
