@@ -224,6 +224,29 @@ def test_check_scripted_with_action_noise(capsys):
     assert "--noise must be a finite number >= 0, got nan" in capsys.readouterr().err
 
 
+def test_check_scripted_blend_and_noise_per_dimension():
+    from envs.panda import check_scripted
+
+    kw = {"reward": "staged", "start_region": 0.0}
+    # a noise of seven stds equal to one number is that number (the same draws, scaled alike)
+    one = check_scripted.run(2, seed=3, noise=0.1, per_episode=True, **kw)
+    seven = check_scripted.run(2, seed=3, noise=[0.1] * 7, per_episode=True, **kw)
+    assert one["per_episode"] == seven["per_episode"]
+    # zero noise on position keeps the scripted solution's position: with orientation-only noise of 0.25 it
+    # still succeeds more often than with position-only noise of 0.25 (issue 37's H2, seen the other way round)
+    ori = check_scripted.run(6, seed=3, noise=[0, 0, 0, 0.25, 0.25, 0.25, 0], **kw)
+    pos = check_scripted.run(6, seed=3, noise=[0.25, 0.25, 0.25, 0, 0, 0, 0], **kw)
+    assert ori["success_rate"] > pos["success_rate"]
+    # blend 1 is the solution; blend 0 never grips (gripper command 0 is closed from the first move)
+    assert check_scripted.run(1, blend=1.0, **kw)["success_rate"] == 1.0
+    zero = check_scripted.run(1, blend=0.0, per_episode=True, **kw)
+    assert zero["lift_rate"] == 0.0 and zero["per_episode"][0]["termination"] != "success"
+    with pytest.raises(ValueError, match="blend must be a number in \\[0, 1\\]"):
+        check_scripted.run(1, blend=1.5)
+    with pytest.raises(ValueError, match="or a list of seven, one per action dimension, got \\[0.1, 0.1\\]"):
+        check_scripted.run(1, noise=[0.1, 0.1])
+
+
 def test_noise_sweep_task_logs_one_row_a_level_on_shared_draws(tmp_path):
     """The harness task behind chapter 4's narrowness: one row per level, each the same as run() with the
     job's seed on the env entry's settings (so levels share their episodes), and bad params named."""

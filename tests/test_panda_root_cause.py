@@ -204,7 +204,7 @@ def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_read
     md = why_no_learning.section(ReportContext("ch4", "smoke", tmp_path, cfg, {}, tmp_path))
     assert "## Why no agent learns the task" in md
     assert "under the staged reward it holds on every start: **confirmed**" in md
-    assert md.count("**not run yet**") == 7  # six training arms and the scripted-noise half of H2
+    assert md.count("**not run yet**") == 8  # six training arms, the scripted-noise half of H2 and H6's path
     assert "`crash_tray_rim`" in md and "the order breaks" in md
 
 
@@ -352,6 +352,26 @@ def test_late_slope_rule_against_scipy_linregress():
     assert rising_outcome([FLAT_SLOPE * 3, -FLAT_SLOPE, FLAT_SLOPE, 0.0, 2.0]).startswith("**not resolved** (mean")
     assert rising_outcome([1.0, 2.0]).startswith("**not resolved** (2 of")
     assert "none: identical runs" in rising_outcome([0.5] * 5)
+
+
+def test_landscape_rule_pairs_episodes_across_blends():
+    from reproductions.ch4.why_no_learning import LANDSCAPE_NOISE, landscape_outcome
+
+    rng = np.random.default_rng(1)
+    base = rng.normal(-1.0, 2.0, 30)  # episodes differ a lot; the pairing takes that out
+
+    def cur(step_effect):
+        rows = []
+        for b, shift in ((0.0, 0.0), (0.25, step_effect), (1.0, 5.0)):
+            rows += [{"algorithm": LANDSCAPE_NOISE, "env": "staged", "blend": b, "episode": k,
+                      "return": base[k] + shift + rng.normal(0, 0.1)} for k in range(30)]
+        rows += [{"algorithm": "other", "env": "staged", "blend": 0.25, "episode": k, "return": 99.0} for k in range(30)]
+        return pd.DataFrame(rows)
+
+    assert landscape_outcome(cur(-0.5), "staged").startswith("**confirmed** (return at blend 0.25 − blend 0 -0.5")
+    assert landscape_outcome(cur(+0.5), "staged").startswith("**ruled out**")
+    assert landscape_outcome(cur(0.0), "staged").startswith("**not resolved**")
+    assert landscape_outcome(pd.DataFrame(), None).startswith("**not run yet**")
 
 
 def test_noise_dims_rule():

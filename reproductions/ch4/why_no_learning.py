@@ -33,7 +33,10 @@ ARMS = [
     ("why_budget", "H5 (b)", "H1+H2+H3 with four times the moves"),
 ]
 #: every experiment of the section (smoke and medium profiles only, on seeds no reported run uses)
-EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order")
+EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order", "why_landscape")
+#: H6's rule compares these blends (the first step from the zero action) under this noise and reward
+LANDSCAPE_STEP = (0.0, 0.25)
+LANDSCAPE_NOISE = "blend_perdim"
 #: H5 (a)'s rule: a mean slope (return per 10k moves over a run's second half) whose interval lies below
 #: this is "flat or falling": no rise that would matter within a thesis-scale budget
 FLAT_SLOPE = 1.0
@@ -213,6 +216,53 @@ def reward_section(ctx: ReportContext) -> tuple[str, list[str]]:
     return outcome, lines
 
 
+def landscape_outcome(cur: pd.DataFrame, staged_env: str | None) -> str:
+    """H6's rule (config.yaml, before the run): the paired difference of the return at blend 0.25 minus
+    blend 0 under the staged reward with the per-dimension noise, Student-t 95 % interval over the episodes."""
+    if cur.empty or staged_env is None:
+        return "**not run yet** (no complete records in this profile)"
+    sub = cur[(cur["algorithm"] == LANDSCAPE_NOISE) & (cur["env"] == staged_env)]
+    by = {b: r.set_index("episode")["return"].astype(float) for b, r in sub.groupby(pd.to_numeric(sub["blend"]))}
+    lo_b, hi_b = LANDSCAPE_STEP
+    if lo_b not in by or hi_b not in by:
+        return "**not resolved** (the blends of the rule are missing)"
+    d = (by[hi_b] - by[lo_b]).dropna()
+    lo, hi = t_interval(d.to_numpy())
+    txt = (f"return at blend {hi_b:g} − blend {lo_b:g} {d.mean():+.2f}, 95 % CI "
+           + ("none: no spread" if lo != lo else f"[{lo:+.2f}, {hi:+.2f}]") + f", n = {len(d)} episodes paired")
+    if lo == lo and hi < 0:
+        return f"**confirmed** ({txt})"
+    if lo == lo and lo > 0:
+        return f"**ruled out** ({txt})"
+    return f"**not resolved** ({txt})"
+
+
+def landscape_lines(ctx: ReportContext, cur: pd.DataFrame) -> tuple[str, list[str]]:
+    """H6: the outcome, and a table of the noisy return, crash rate and lift rate along the path."""
+    if cur.empty:
+        return landscape_outcome(cur, None), []
+    rewards = {e: (ctx.cfg["envs"].get(e) or {}).get("kwargs", {}).get("reward", "naive") for e in cur["env"].unique()}
+    staged = next((e for e, r in rewards.items() if r == "staged"), None)
+    crash = cur["termination"].astype(str).isin(["collision", "time_limit"])
+    cur = cur.assign(crash=crash.astype(float), blend=pd.to_numeric(cur["blend"]))
+    blends = sorted(cur["blend"].unique())
+    algos = ctx.cfg["algorithms"]
+    rows = []
+    for (algo, env), sub in cur.groupby(["algorithm", "env"], sort=False):
+        label = (f"{'staged reward' if rewards[env] == 'staged' else 'claim arms’ shaped reward (' + SHAPED_OF + ')'}, "
+                 f"{algos.get(algo, {}).get('label', algo).split(', ')[-1]}")
+        cells = []
+        for b in blends:
+            r = sub[sub["blend"] == b]
+            cells.append("—" if r.empty else f"{r['return'].astype(float).mean():.2f} ({_pct(r['crash'].mean())} crash, "
+                         f"{_pct(r['cube_lifted'].astype(float).mean())} lift)")
+        rows.append([label, *cells])
+    table = md_table(["reward, exploration noise"] + [f"blend {b:g}" for b in blends], rows)
+    return landscape_outcome(cur, staged), ["", "H6's path, mean noisy return per blend (0: the zero action, 1: the "
+                                                "scripted solution), with how many episodes crash or time out and lift "
+                                                "the cube:", "", table, ""]
+
+
 def _beaten_stops(cur: pd.DataFrame) -> str:
     """Which crashes return at least as much as which stopping policies (by mean return)."""
     from envs.panda.handwritten import CRASHES, ORDER
@@ -269,6 +319,7 @@ def section(ctx: ReportContext) -> str:
     labels = {e: (ctx.cfg["envs"].get(e) or {}).get("label", e) for e in ctx.cfg["envs"]}
     nd_outcome, nd_rates = noise_dims_outcome(_curves(ctx, "why_noise_dims"), labels)
     rw_outcome, rw_lines = reward_section(ctx)
+    land_outcome, land_lines = landscape_lines(ctx, _curves(ctx, "why_landscape"))
     def out(e: str) -> str:
         return training_outcome(arms[e], base_lift.get(budgets[e], float("nan")))
 
@@ -308,8 +359,17 @@ def section(ctx: ReportContext) -> str:
          f"or falling** if it lies below {FLAT_SLOPE:g} return per {SLOPE_PER:,} moves, else **not resolved**: "
          f"{rising_outcome(late_slopes(base_cur))}. (b) `why_budget`, the H1+H2+H3 setting with "
          f"{budgets['why_budget']:,} moves, by the training-arm rule: {out('why_budget')}."),
+        ("H6, the landscape an exploring learner sees.", "Found from H5's runs, whose deterministic policy drifts "
+         "away from progress: under the staged reward's heavy crash penalty every step from the zero action towards "
+         "the cube loses return under exploration noise (noisy targets near the cube and the table crash), so a "
+         "policy-gradient learner is pushed away from the cube however long it trains.",
+         "`why_landscape` (no learner), the noisy return along the straight path in action space from the zero action "
+         "(an untrained policy's mean) to the scripted solution, 30 episodes per point paired across points: "
+         "**confirmed** if under the staged reward with the per-dimension noise (the arms of `why_combined` and "
+         "`why_budget`) the return at blend 0.25 minus blend 0 has its Student-t 95 % interval below 0, **ruled out** "
+         f"if above, else **not resolved**: {land_outcome}."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
-    lines += rw_lines
+    lines += rw_lines + land_lines
     return "\n".join(lines) + "\n"
