@@ -209,6 +209,13 @@ algorithms:
     source: >-
       Not in the thesis: as blend_perdim, with ppo_ik_t25's initial std (0.36 on every dimension).
     params: {blend: [0.0, 0.25, 0.5, 0.75, 1.0], episodes: 30, noise: 0.36, shaped_of: ppo_ik_t25}
+  blend_quiet:
+    entry: reproductions.ch4.landscape:blend_sweep
+    label: zero action to scripted solution, quiet noise
+    source: >-
+      Not in the thesis: as blend_perdim, with H6's fix candidate: std 0.05 on position, roll and pitch, 0.135
+      on yaw and 0.37 on the gripper (exp(-3), exp(-2), exp(-1)).
+    params: {blend: [0.0, 0.25, 0.5, 0.75, 1.0], episodes: 30, noise: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37], shaped_of: ppo_ik_t25}
 
 # ---------------------------------------------------------------------------------------------------
 # Searches for settings that learn (issue 13), on seed 100 (never a reported seed): random search
@@ -716,9 +723,28 @@ experiments:
   why_landscape:
     kind: task
     description: "Issue 37 H6: the noisy return from the zero action to the scripted solution, staged and shaped reward, two exploration noises"
-    algorithms: [blend_perdim, blend_t25]
+    algorithms: [blend_perdim, blend_t25, blend_quiet]
     envs: [PandaPickPlaceWallIK-staged-fixed-v0, PandaPickPlaceWallIK-shaped-fixed-overwall-v0]
     thesis_ids: ["Fig 4.3"]
     profiles:
       smoke: {seeds: 1, algorithms: [blend_perdim], params: {blend_perdim: {blend: [0.0, 1.0], episodes: 1}}, estimated_seconds: 5}
       medium: {seeds: [200], estimated_seconds: 240}
+  # H6's fix, added after why_landscape's first four records (blend_perdim and blend_t25): under the per-dimension
+  # noise the zero action itself crashes or times out in 37 % of the episodes and the scripted solution in 80 %,
+  # most of it from the orientation noise (0.37 of the action range is 0.58 rad of roll or pitch). The fix
+  # candidate: quiet exploration on every dimension the grasp is narrow in (std 0.05 on position, roll and pitch,
+  # 0.135 on yaw), 0.37 on the gripper (open or closed is a sign: it must explore). (a) blend_quiet on the same
+  # path (why_landscape above), rule: "the fix removes the push" if under the staged reward the return at blend
+  # 0.25 minus blend 0 has its Student-t 95 % interval above 0, "it does not" if below, else "not resolved".
+  # (b) A training arm, why_budget's setting with the quiet std, 16384 moves, by the training arms' rule with
+  # the claim arm's lift rate at <= 16384 moves as its baseline.
+  why_quiet:
+    kind: rl
+    description: "Issue 37 H6 fix: why_budget's setting with quiet exploration (std 0.05 on position, roll and pitch, 0.135 on yaw, 0.37 on the gripper), 16384 moves"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: &quiet_std {net_arch: {pi: [64, 64], vf: [64, 64]}, activation_fn: tanh, log_std_init: [-3.0, -3.0, -3.0, -3.0, -3.0, -2.0, -1.0]}}}, normalize: {ppo_ik_t25: {norm_obs: true}}}
+      medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 16384, eval_freq: 1024, checkpoint_freq: 2048,
+               hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}, estimated_steps_per_s: {ppo_ik_t25: 12}}

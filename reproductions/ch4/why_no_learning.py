@@ -31,6 +31,7 @@ ARMS = [
     ("why_grasped_start", "H4", "half the training resets from the scripted grasp (a departure from the thesis)"),
     ("why_combined", "H1+H2+H3", "all three faithful changes together"),
     ("why_budget", "H5 (b)", "H1+H2+H3 with four times the moves"),
+    ("why_quiet", "H6 (b)", "why_budget's setting with quiet exploration: std 0.05 on position, roll and pitch"),
 ]
 #: every experiment of the section (smoke and medium profiles only, on seeds no reported run uses)
 EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order", "why_landscape")
@@ -216,31 +217,46 @@ def reward_section(ctx: ReportContext) -> tuple[str, list[str]]:
     return outcome, lines
 
 
-def landscape_outcome(cur: pd.DataFrame, staged_env: str | None) -> str:
-    """H6's rule (config.yaml, before the run): the paired difference of the return at blend 0.25 minus
-    blend 0 under the staged reward with the per-dimension noise, Student-t 95 % interval over the episodes."""
-    if cur.empty or staged_env is None:
-        return "**not run yet** (no complete records in this profile)"
-    sub = cur[(cur["algorithm"] == LANDSCAPE_NOISE) & (cur["env"] == staged_env)]
+def landscape_step(cur: pd.DataFrame, env: str | None, algorithm: str) -> tuple[float, float, str] | None:
+    """The paired difference of the return at blend 0.25 minus blend 0 (:data:`LANDSCAPE_STEP`) of one
+    (noise, reward) path: its Student-t 95 % interval over the episodes and its text; None without both."""
+    if cur.empty or env is None:
+        return None
+    sub = cur[(cur["algorithm"] == algorithm) & (cur["env"] == env)]
     by = {b: r.set_index("episode")["return"].astype(float) for b, r in sub.groupby(pd.to_numeric(sub["blend"]))}
     lo_b, hi_b = LANDSCAPE_STEP
     if lo_b not in by or hi_b not in by:
-        return "**not resolved** (the blends of the rule are missing)"
+        return None
     d = (by[hi_b] - by[lo_b]).dropna()
     lo, hi = t_interval(d.to_numpy())
     txt = (f"return at blend {hi_b:g} − blend {lo_b:g} {d.mean():+.2f}, 95 % CI "
            + ("none: no spread" if lo != lo else f"[{lo:+.2f}, {hi:+.2f}]") + f", n = {len(d)} episodes paired")
+    return lo, hi, txt
+
+
+def landscape_outcome(cur: pd.DataFrame, staged_env: str | None, algorithm: str = LANDSCAPE_NOISE,
+                      words: tuple[str, str] = ("confirmed", "ruled out")) -> str:
+    """H6's rule (config.yaml, before the run) on ``algorithm``'s noise under the staged reward: ``words[0]``
+    if the interval of :func:`landscape_step` lies below 0, ``words[1]`` if above, else "not resolved".
+    The fix's rule (``blend_quiet``) reads the other way round: its words are given in that order."""
+    if cur.empty or staged_env is None:
+        return "**not run yet** (no complete records in this profile)"
+    step = landscape_step(cur, staged_env, algorithm)
+    if step is None:
+        return "**not resolved** (the blends of the rule are missing)" if (cur["algorithm"] == algorithm).any() else \
+            "**not run yet** (no complete records in this profile)"
+    lo, hi, txt = step
     if lo == lo and hi < 0:
-        return f"**confirmed** ({txt})"
+        return f"**{words[0]}** ({txt})"
     if lo == lo and lo > 0:
-        return f"**ruled out** ({txt})"
+        return f"**{words[1]}** ({txt})"
     return f"**not resolved** ({txt})"
 
 
 def landscape_lines(ctx: ReportContext, cur: pd.DataFrame) -> tuple[str, list[str]]:
     """H6: the outcome, and a table of the noisy return, crash rate and lift rate along the path."""
     if cur.empty:
-        return landscape_outcome(cur, None), []
+        return landscape_outcome(cur, None) + "; the fix, " + landscape_outcome(cur, None), []
     rewards = {e: (ctx.cfg["envs"].get(e) or {}).get("kwargs", {}).get("reward", "naive") for e in cur["env"].unique()}
     staged = next((e for e, r in rewards.items() if r == "staged"), None)
     crash = cur["termination"].astype(str).isin(["collision", "time_limit"])
@@ -258,7 +274,8 @@ def landscape_lines(ctx: ReportContext, cur: pd.DataFrame) -> tuple[str, list[st
                          f"{_pct(r['cube_lifted'].astype(float).mean())} lift)")
         rows.append([label, *cells])
     table = md_table(["reward, exploration noise"] + [f"blend {b:g}" for b in blends], rows)
-    return landscape_outcome(cur, staged), ["", "H6's path, mean noisy return per blend (0: the zero action, 1: the "
+    fix = landscape_outcome(cur, staged, "blend_quiet", ("it does not", "the fix removes the push"))
+    return landscape_outcome(cur, staged) + "; the fix, " + fix, ["", "H6's path, mean noisy return per blend (0: the zero action, 1: the "
                                                 "scripted solution), with how many episodes crash or time out and lift "
                                                 "the cube:", "", table, ""]
 
@@ -367,7 +384,10 @@ def section(ctx: ReportContext) -> str:
          "(an untrained policy's mean) to the scripted solution, 30 episodes per point paired across points: "
          "**confirmed** if under the staged reward with the per-dimension noise (the arms of `why_combined` and "
          "`why_budget`) the return at blend 0.25 minus blend 0 has its Student-t 95 % interval below 0, **ruled out** "
-         f"if above, else **not resolved**: {land_outcome}."),
+         "if above, else **not resolved**; the fix candidate `blend_quiet` (std 0.05 on position, roll and pitch, "
+         "0.135 on yaw, 0.37 on the gripper) on the same path, with the rule read the other way round (**the fix "
+         f"removes the push** if that interval lies above 0, **it does not** if below): {land_outcome}. (b) `why_quiet`, `why_budget`'s setting with quiet "
+         f"exploration, by the training-arm rule: {out('why_quiet')}."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
