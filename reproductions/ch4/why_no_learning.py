@@ -275,7 +275,30 @@ def landscape_lines(ctx: ReportContext, cur: pd.DataFrame) -> tuple[str, list[st
         rows.append([label, *cells])
     table = md_table(["reward, exploration noise"] + [f"blend {b:g}" for b in blends], rows)
     fix = landscape_outcome(cur, staged, "blend_quiet", ("it does not", "the fix removes the push"))
-    return landscape_outcome(cur, staged) + "; the fix, " + fix, ["", "H6's path, mean noisy return per blend (0: the zero action, 1: the "
+    zero = cur[cur["blend"] == 0.0].groupby("algorithm")["crash"].mean()
+    falls = []  # the staged paths whose mean return falls below the zero action's at every blend short of 1
+    for algo, sub in cur[cur["env"] == staged].groupby("algorithm"):
+        m = sub.groupby("blend")["return"].apply(lambda r: r.astype(float).mean())
+        inner = [b for b in m.index if 0.0 < b < 1.0]
+        if 0.0 in m.index and inner and all(m[b] < m[0.0] for b in inner):
+            falls.append(f"{algos.get(algo, {}).get('label', algo).split(', ')[-1]}: {m[0.0]:.2f} at 0, "
+                         f"{min(m[b] for b in inner):.2f} at worst" + (f", {m[1.0]:.2f} at 1" if 1.0 in m.index else ""))
+    crashes = ", ".join(f"{algos.get(a, {}).get('label', a).split(', ')[-1]} {_pct(v)}" for a, v in zero.items())
+    after: list[str] = []
+    if len(zero):
+        note = ("Read after the runs, not a rule's outcome: (1) how often the zero action's episodes crash or time out "
+                f"under each exploration noise ({crashes}; the same moves under either reward): the noise a learner "
+                "starts with decides how many of its training episodes end in the collision penalty, whatever it has "
+                "learnt.")
+        if falls:
+            note += (" (2) The straight path ends where the scripted solution's last move goes, above the tray, so a "
+                     "blend short of 1, which never grips, ends far from the cube: under the staged reward's potential "
+                     "(its reach term counts where the episode ends) the path falls below the zero action's return at every "
+                     f"blend short of 1 under {len(falls)} of the noises ({'; '.join(falls)}), with or without crashes. The path measures how the eight moves "
+                     "must be found together, not the slope a learner sees at the zero action, which a training arm "
+                     "tests (H6 (b)).")
+        after = ["", note]
+    return landscape_outcome(cur, staged) + "; the fix, " + fix, [*after, "", "H6's path, mean noisy return per blend (0: the zero action, 1: the "
                                                 "scripted solution), with how many episodes crash or time out and lift "
                                                 "the cube:", "", table, ""]
 
