@@ -1,4 +1,5 @@
-"""What the learners train on: MuJoCo task settings, the Panda pick-and-place task, image data sets.
+"""The environments the RL agents act in: the Panda pick-and-place task (chapter 4); the image data sets of
+chapters 6 and 7 are the top-level package ``imagedata``.
 
 Importing ``envs`` registers the project's gymnasium environments (``PandaPickPlaceWall-v0``,
 ``PandaPickPlaceWallIK-v0``); PyBullet itself loads only when one of them is made.

@@ -32,10 +32,8 @@ from __future__ import annotations
 import ast
 import copy
 import dataclasses
-import hashlib
 import importlib.util
 import inspect
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -52,6 +50,7 @@ from harness.algorithms import (
     non_finite,
 )
 from harness.errors import ConfigError, unknown
+from harness.identity import config_hash
 from harness.search import expand_searches
 
 # medium: one claim decided on a small machine (e.g. chapter 3's Hopper learning speed), run in the
@@ -175,21 +174,6 @@ class Job:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Job:
         return cls(**d)
-
-
-#: Hyperparameters that choose how a result is computed, not what: kept out of the config hash (and recorded
-#: beside it), so that a record is found again whichever kernels made it.
-UNHASHED_HYPERPARAMS = ("implementation",)
-
-
-def config_hash(config: dict[str, Any]) -> str:
-    # A time estimate is not part of a job's identity: revising it must not orphan records.
-    ident = {k: v for k, v in config.items() if k != "estimated_seconds"}
-    hyperparams = ident.get("hyperparams")
-    if isinstance(hyperparams, dict) and any(k in hyperparams for k in UNHASHED_HYPERPARAMS):
-        ident["hyperparams"] = {k: v for k, v in hyperparams.items() if k not in UNHASHED_HYPERPARAMS}
-    blob = json.dumps(ident, sort_keys=True, separators=(",", ":"), default=str)
-    return hashlib.sha256(blob.encode()).hexdigest()[:8]
 
 
 def chapters() -> list[str]:

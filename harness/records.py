@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from harness.errors import HarnessError
+from harness.identity import config_hash
 
 SUMMARY = "summary.json"
 JOB = "job.json"
@@ -64,8 +65,6 @@ def recorded_hash(meta: dict[str, Any]) -> str | None:
     if isinstance(h, str) and h:
         return h
     if isinstance(meta.get("config"), dict):
-        from harness.config import config_hash  # the config module imports this one
-
         return config_hash(meta["config"])
     return None
 

@@ -101,7 +101,7 @@ def data_label(df: pd.DataFrame) -> str:
     return ", ".join(sorted({str(s) for s in df["data_source"].dropna()}))
 
 
-# How the reports name the data sets of envs.datasets.binary.DATASETS
+# How the reports name the data sets of imagedata.binary.DATASETS
 DATA_SET_NAMES = {"cifar10": "CIFAR-10", "mnist": "MNIST", "fashion-mnist": "Fashion-MNIST", "digits": "scikit-learn digits"}
 
 

@@ -77,13 +77,13 @@ def test_reproduce_ch6_smoke(tmp_path):
 @pytest.mark.parametrize("profile", ["smoke", "quick", "full"])
 def test_ch6_config_builds_every_job(profile):
     """Every job of every profile has parameters the task accepts (checked before any training)."""
-    from agents.ensembles.experiment import Params
     from harness.config import jobs_for
+    from reproductions.ch6.task import DDAJobParams
 
     _, jobs = jobs_for("ch6", profile)
     assert jobs
     for job in jobs:
-        p = Params(**job.config["params"])
+        p = DDAJobParams(**job.config["params"])
         assert p.method in ("dda", "lpboost", "bagging", "big_cnn", "single")
         assert job.config["dataset"], job.name
         # every learner of the chapter starts as the thesis's Keras code did; DDA and LPBoost keep
@@ -97,7 +97,7 @@ def test_ch6_config_builds_every_job(profile):
                                        ({"solver": "gurobi"}, "'gurobi'"), ({"refinement": {"epoch": 3}}, "epoch"),
                                        ({"generation_stop": "never"}, "'never'"), ({"method": "svm"}, "'svm'")])
 def test_ch6_params_reject_bad_values(bad, word):
-    from agents.ensembles.experiment import Params
+    from reproductions.ch6.task import DDAJobParams
 
     with pytest.raises(ValueError, match=word):
-        Params(**bad)
+        DDAJobParams(**bad)

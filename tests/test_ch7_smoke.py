@@ -89,17 +89,17 @@ def test_reproduce_ch7_smoke(tmp_path):
 @pytest.mark.parametrize("profile", ["smoke", "quick", "full"])
 def test_ch7_config_builds_every_job(profile):
     """Every job of every profile has parameters the task accepts, and DDA runs on binary data only."""
-    from agents.ensembles.lsb_experiment import Params
     from harness.config import jobs_for
+    from reproductions.ch7.task import LSBJobParams
 
     _, jobs = jobs_for("ch7", profile)
     assert jobs
     for job in jobs:
-        p = Params(**job.config["params"])
+        p = LSBJobParams(**job.config["params"])
         assert p.method in METHODS
         if p.method == "dda":
             assert len(job.config["dataset"].get("classes") or []) == 2, job.name
-    deltas = {Params(**j.config["params"]).delta for j in jobs if j.algorithm in ("lsb", "lsb_nodiv")}
+    deltas = {LSBJobParams(**j.config["params"]).delta for j in jobs if j.algorithm in ("lsb", "lsb_nodiv")}
     assert 0.0 in deltas and any(d > 0 for d in deltas)
 
 
@@ -111,10 +111,10 @@ def test_ch7_config_builds_every_job(profile):
                                        ({"method": "dda", "dda": {"nus": 0.2}}, "nus"),
                                        ({"n_learners": 0}, "n_learners")])
 def test_ch7_params_reject_bad_values(bad, word):
-    from agents.ensembles.lsb_experiment import Params
+    from reproductions.ch7.task import LSBJobParams
 
     with pytest.raises(ValueError, match=word):
-        Params(**bad)
+        LSBJobParams(**bad)
 
 
 class _Ctx:
@@ -129,7 +129,7 @@ class _Ctx:
 
 
 def test_ch7_problem_split_is_disjoint_stratified_and_seeded():
-    from agents.ensembles.lsb_experiment import load_problem
+    from reproductions.ch7.task import load_problem
 
     spec = {"dataset": "digits", "n_train": 300, "n_val": 100, "n_test": 150}
     a, info = load_problem(spec, seed=3)
@@ -149,7 +149,7 @@ def test_ch7_problem_split_is_disjoint_stratified_and_seeded():
 
 
 def test_ch7_stand_in_takes_what_it_has():
-    from agents.ensembles.lsb_experiment import load_problem
+    from reproductions.ch7.task import load_problem
 
     spec = {"candidates": [{"dataset": "mnist"}, {"dataset": "digits"}], "n_train": 55000, "n_val": 5000,
             "n_test": 10000}
@@ -162,28 +162,28 @@ def test_ch7_stand_in_takes_what_it_has():
 
 
 def test_ch7_dda_refuses_a_multiclass_problem():
-    from agents.ensembles.lsb_experiment import Params, run
+    from reproductions.ch7.task import LSBJobParams, run
 
-    p = Params(method="dda", dda={"refinement_iters": 1})
+    p = LSBJobParams(method="dda", dda={"refinement_iters": 1})
     with pytest.raises(ValueError, match="binary"):
         run(_Ctx(p, {"dataset": "digits", "n_train": 100, "n_val": 50, "n_test": 50}))
 
 
 def test_ch7_single_big_matches_the_ensemble_parameter_count():
-    from agents.ensembles.lsb_experiment import Params, ensemble_parameters, learner_parameters, match_parameters
+    from reproductions.ch7.task import LSBJobParams, ensemble_parameters, learner_parameters, match_learner_parameters
 
-    cfg = Params(learner={"conv_layers": [8, 8], "latent_dim": 8}, max_learners=6).lsb_config(0)
+    cfg = LSBJobParams(learner={"conv_layers": [8, 8], "latent_dim": 8}, max_learners=6).lsb_config(0)
     target = ensemble_parameters(cfg, (1, 8, 8), 10, 6)
-    big, factor = match_parameters(cfg, (1, 8, 8), 10, target)
+    big, factor = match_learner_parameters(cfg, (1, 8, 8), 10, target)
     assert factor > 1
     assert abs(learner_parameters(big, (1, 8, 8), 10) - target) / target < 0.05
 
 
 def test_ch7_lsb_rows_match_the_model():
     """The task's rows are Algorithm 7.1's history, with a test accuracy the final model reproduces."""
-    from agents.ensembles.lsb_experiment import Params, run
+    from reproductions.ch7.task import LSBJobParams, run
 
-    p = Params(method="lsb", delta=1e-3, p=2, max_learners=3, n_train=240, n_val=80, n_test=80,
+    p = LSBJobParams(method="lsb", delta=1e-3, p=2, max_learners=3, n_train=240, n_val=80, n_test=80,
                learner={"conv_layers": [4], "latent_dim": 4, "epochs": 2, "combiner_epochs": 2})
     ctx = _Ctx(p, {"dataset": "digits"})
     m = run(ctx)

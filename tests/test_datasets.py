@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from envs.datasets import (
+from imagedata import (
     CIFAR10_CLASSES,
     CIFAR10_MD5,
     CIFAR10_PAIRS,
@@ -35,7 +35,7 @@ from envs.datasets import (
     write_cifar10_batch,
     write_idx,
 )
-from envs.datasets.idx import IDX_FILES
+from imagedata.idx import IDX_FILES
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED_JPEG = REPO.parent / "shared" / "data" / "cifar10-jpeg.tar.gz"
@@ -115,7 +115,7 @@ def test_mnist_from_env_data_dir(tmp_path, monkeypatch):
 
 
 def test_missing_fashion_mnist_says_where_and_how(tmp_path, monkeypatch):
-    import envs.datasets.idx as idx
+    import imagedata.idx as idx
 
     # the Debian copy may be installed on this machine: point its location somewhere empty
     monkeypatch.setattr(idx, "DEBIAN_FASHION_MNIST_DIR", tmp_path / "no-debian-copy")
@@ -129,7 +129,7 @@ def test_missing_fashion_mnist_says_where_and_how(tmp_path, monkeypatch):
 
 
 def test_debian_fashion_mnist_loads_when_installed(tmp_path):
-    import envs.datasets.idx as idx
+    import imagedata.idx as idx
 
     if not (idx.DEBIAN_FASHION_MNIST_DIR / "train-images-idx3-ubyte.gz").exists():
         pytest.skip("Debian's dataset-fashion-mnist is not installed")
@@ -334,7 +334,7 @@ def test_gzip_detection_does_not_depend_on_name(tmp_path):
 
 # ------------------------------------------------------------------ stratified draws kept as they were
 # The two samplers the committed chapter 6 and 7 records were drawn with, as they stood before they
-# became envs.datasets.sampling.stratified_indices (copied unchanged, so that the test compares the
+# became imagedata.sampling.stratified_indices (copied unchanged, so that the test compares the
 # shared function with the old behaviour rather than with itself).
 def _old_binary_pick(labels01, n, rng, what):
     idx = np.arange(len(labels01))
@@ -406,7 +406,7 @@ def test_lsb_problem_draws_the_images_it_drew_before(train_counts, test_counts, 
     for n_train, n_val, n_test in sizes:
         for seed in range(2):
             picks = []
-            for draw in (stratified_indices, _old_lsb_indices):  # the sequence of lsb_experiment.load_problem
+            for draw in (stratified_indices, _old_lsb_indices):  # the sequence of reproductions.ch7.task.load_problem
                 rng = np.random.default_rng(seed)
                 val = draw(y_tr, n_val, rng, "n_val")
                 rest = np.setdiff1d(np.arange(len(y_tr)), val)

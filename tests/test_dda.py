@@ -28,7 +28,7 @@ from agents.ensembles.learners import (
     linear_loss,
 )
 from agents.ensembles.master import active_set
-from envs.datasets import binary_pair, load_digits_dataset
+from imagedata import binary_pair, load_digits_dataset
 
 torch.set_num_threads(1)
 
@@ -439,8 +439,8 @@ def test_a_run_whose_initial_learner_stays_degenerate_is_recorded_not_failed(tmp
     of failing: rerunning it would make the same fits."""
     from types import SimpleNamespace
 
-    from agents.ensembles import experiment
     from agents.ensembles.dda import DegenerateLearnerError
+    from reproductions.ch6 import task as experiment
 
     p = digits_pair
     cfg = _config(max_refits=1)

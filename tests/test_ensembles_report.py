@@ -2,7 +2,7 @@
 
 import pandas as pd
 
-from envs.datasets.binary import DATASETS
+from imagedata.binary import DATASETS
 from reproductions.ensembles import DATA_SET_NAMES, data_notes
 
 

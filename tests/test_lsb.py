@@ -18,7 +18,7 @@ from agents.ensembles.lsb import (
     misclassified_indices,
     partition,
 )
-from envs.datasets import load_digits_dataset
+from imagedata import load_digits_dataset
 
 torch.set_num_threads(1)
 

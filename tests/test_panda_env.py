@@ -232,11 +232,12 @@ def test_noise_sweep_task_logs_one_row_a_level_on_shared_draws(tmp_path):
     from envs.panda import check_scripted
     from harness.records import Record
     from harness.task import TaskContext
+    from reproductions.ch4 import task
 
     job = SimpleNamespace(seed=2, config={"params": {"noise": [0.0, 0.3], "episodes": 2},
                                           "dataset": {"reward": "shaped", "start_region": 0.0}})
     ctx = TaskContext(job, Record(tmp_path), None)
-    metrics = check_scripted.noise_sweep(ctx)
+    metrics = task.noise_sweep(ctx)
     assert metrics == {"levels": 2, "episodes_per_level": 2, "start_region": 0.0}
     assert [r["noise"] for r in ctx.rows] == [0.0, 0.3]
     again = check_scripted.run(2, seed=2000, reward="shaped", noise=0.3, start_region=0.0)
@@ -245,7 +246,7 @@ def test_noise_sweep_task_logs_one_row_a_level_on_shared_draws(tmp_path):
     for params, what in (({"noise": [], "episodes": 2}, "params.noise must be a non-empty list"),
                          ({"noise": [0.1], "episodes": 0}, "params.episodes must be a positive integer")):
         with pytest.raises(ValueError, match=what):
-            check_scripted.noise_sweep(TaskContext(SimpleNamespace(seed=0, config={"params": params, "dataset": {}}),
+            task.noise_sweep(TaskContext(SimpleNamespace(seed=0, config={"params": params, "dataset": {}}),
                                                    Record(tmp_path), None))
 
 

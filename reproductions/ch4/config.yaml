@@ -165,7 +165,7 @@ algorithms:
       PandaPickPlaceWallIK-naive-v0: {learning_starts: 250}
   # Not a learner: the scripted 8-move solution with Gaussian noise on every action (a harness task)
   scripted_noise:
-    entry: envs.panda.check_scripted:noise_sweep
+    entry: reproductions.ch4.task:noise_sweep
     label: scripted solution with action noise
     source: >-
       Not in the thesis: envs.panda.check_scripted's policy (the solution the IK action space allows) with
@@ -176,7 +176,7 @@ algorithms:
   # Not learners either (issue 37): the scripted solution's noise put on one group of action dimensions at a
   # time (H2), and the returns of hand-written policies that stop at, or crash at, each stage of the task (H3)
   scripted_noise_dims:
-    entry: envs.panda.check_scripted:noise_dims_sweep
+    entry: reproductions.ch4.task:noise_dims_sweep
     label: scripted solution with action noise on one group of dimensions
     source: >-
       Not in the thesis: envs.panda.check_scripted's policy with Gaussian noise of std S on the position, the

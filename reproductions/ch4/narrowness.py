@@ -1,7 +1,7 @@
 """How narrow the task is (not in the thesis): the scripted 8-move solution with Gaussian noise of std S
 on every action, its success and lift rates against S, on the fixed and the random start.
 
-The records are the ``narrowness`` experiment's (a harness task, :func:`envs.panda.check_scripted.noise_sweep`):
+The records are the ``narrowness`` experiment's (a harness task, :func:`reproductions.ch4.task.noise_sweep`):
 one curve row per noise level, every level on the same episodes' starts and noise draws. The rates get
 Wilson 95 % intervals over the level's episodes. The searches' exploration scales are drawn beside the
 curves (read from ``config.yaml``): PPO's initial policy std, ``exp(log_std_init)``, and TD3's Gaussian

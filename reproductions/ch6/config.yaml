@@ -1,7 +1,7 @@
 # Chapter 6: DDA, the data-reduction ensemble learning algorithm (LP master problem + CNN base
 # learners), on the CIFAR-10 binary problems of section 6.4. Every value the thesis states is
 # marked with its table; every other value names its source. All methods are one task function,
-# agents.ensembles.experiment:run (its Params dataclass lists and checks the fields).
+# reproductions.ch6.task:run (its DDAJobParams dataclass lists and checks the fields).
 #
 # Budgets. full = the thesis's run counts (Tables 6.1-6.7: 20, 10, 10, 10, 5, 5 runs) on
 # 10,000 training and 2,000 validation images per problem. quick = 2,000 training and 1,000
@@ -56,7 +56,7 @@ algorithms:
   # master problem; it is refitted with a new seed up to twice, then the phase ends (not in the
   # thesis; agents/ensembles/dda.py and the report's "Why refinement learners degenerate").
   dda_nl:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "DDA NL"
     source: "Algorithm 6.1, Tables 6.8 and 6.9; refinement length not stated (10, (6.13) with eps 1e-3)"
     params: &dda_nl {method: dda, variant: NL, learners: table_6_9, nu: 0.2, sigma: 0.2, generation_stop: relative,
@@ -67,7 +67,7 @@ algorithms:
   # the constant learner, see the report). (6.18) sums over all of T, as DECOLEARN's linear
   # pricing problem does: that reading is diag_ll_all and, without generation phase, LPBoost.
   dda_ll:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "DDA LL"
     source: "as dda_nl with the linear pricing loss (6.18) in the refinement phase (on R, 4 warm-up epochs)"
     params: &dda_ll {<<: *dda_nl, variant: LL, linear_warmup_epochs: 4}
@@ -75,80 +75,80 @@ algorithms:
   # thesis's tables): same master, same learners, every learner fitted on all of T with the
   # linear loss weighted by u (4 warm-up epochs as dda_ll), no generation phase, (6.13).
   lpboost_t69:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "LPBoost"
     source: "not in the thesis: Demiriz et al. 2002 with the Table 6.9 refinement learner, nu 0.2, at most 10 columns after the first"
     params: &lpb69 {<<: *dda_ll, method: lpboost}
   lpboost_strong:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "LPBoost, strong learners"
     source: "not in the thesis: LPBoost with Table 6.10's strong learners, nu 0.5 as Table 6.6"
     params: &lpbS {<<: *dda_ll, method: lpboost, learners: table_6_10_strong, nu: 0.5, linear_warmup_epochs: 3}
   lpboost_weak:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "LPBoost, weak learners"
     source: "not in the thesis: LPBoost with Table 6.10's weak learners, nu 0.5 as Table 6.7 (5 refits, as dda_weak)"
     params: &lpbW {<<: *dda_ll, method: lpboost, learners: table_6_10_weak, nu: 0.5, linear_warmup_epochs: 3, max_refits: 5}
   # ---- "Why refinement learners degenerate": each a variant of dda_ll / dda_nl that isolates one
   # cause (the report's root-cause section reads these beside ll_nl, nu and all_data)
   diag_ll_off:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "LL as before: no guard, no warm-up"
     source: "diagnosis: dda_ll with degenerate_action off and linear_warmup_epochs 0"
     params: &dll_off {<<: *dda_ll, degenerate_action: "off", linear_warmup_epochs: 0}
   diag_ll_guard:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "LL, guard, no warm-up"
     source: "diagnosis: dda_ll with linear_warmup_epochs 0"
     params: &dll_guard {<<: *dda_ll, linear_warmup_epochs: 0}
   diag_ll_all:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "LL on all of T (6.18)"
     source: "diagnosis: dda_ll with its learners fitted on all of T weighted by u (DECOLEARN's reading)"
     params: &dll_all {<<: *dda_ll, refine_on: all}
   diag_nl_off:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "NL as before: no guard"
     source: "diagnosis: dda_nl with degenerate_action off"
     params: &dnl_off {<<: *dda_nl, degenerate_action: "off"}
   diag_nl_e32:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "NL, 32 refinement epochs"
     source: "diagnosis: dda_nl with 4x the refinement epochs (more optimisation steps on the few points of R)"
     params: &dnl_e32 {<<: *dda_nl, refinement: {epochs: 32}}
   dda_nl_nogen:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "DDA NL without generation phase"
     source: "Table 6.2, left column"
     params: &dda_nl_nogen {<<: *dda_nl, generation_phase: false}
   # ---- Table 6.1 and Figure 6.1: the state one iteration after the generation phase
   dda_fix5:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "Fix 5 iterations"
     source: "Table 6.1: exactly 5 generation iterations, then 1 refinement iteration"
     params: &dda_fix5 {<<: *dda_nl, generation_stop: fixed, max_generation_iters: 5, refinement_iters: 1, stop_eps: null}
   dda_rel:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "relative progress"
     source: "Table 6.1: line 11 of Algorithm 6.1 with sigma 0.2 (cap 10), then 1 refinement iteration"
     params: &dda_rel {<<: *dda_nl, generation_stop: relative, max_generation_iters: 10, refinement_iters: 1, stop_eps: null}
   # ---- Figure 6.2: six generation iterations on an MNIST-like pair
   dda_gen6:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "6 generation iterations"
     source: "Figure 6.2 (six generated learners), then 1 refinement iteration"
     params: &dda_gen6 {<<: *dda_nl, generation_stop: fixed, max_generation_iters: 6, refinement_iters: 1, stop_eps: null}
   # ---- Table 6.5: nu varied, Experiment B
-  dda_nu01: {entry: agents.ensembles.experiment:run, label: "ν = 0.1", source: Table 6.5, params: &nu01 {<<: *dda_nl, nu: 0.1}}
-  dda_nu04: {entry: agents.ensembles.experiment:run, label: "ν = 0.4", source: Table 6.5, params: &nu04 {<<: *dda_nl, nu: 0.4}}
-  dda_nu05: {entry: agents.ensembles.experiment:run, label: "ν = 0.5", source: Table 6.5, params: &nu05 {<<: *dda_nl, nu: 0.5}}
-  dda_nu06: {entry: agents.ensembles.experiment:run, label: "ν = 0.6", source: Table 6.5, params: &nu06 {<<: *dda_nl, nu: 0.6}}
-  dda_nu07: {entry: agents.ensembles.experiment:run, label: "ν = 0.7", source: Table 6.5, params: &nu07 {<<: *dda_nl, nu: 0.7}}
-  dda_nu08: {entry: agents.ensembles.experiment:run, label: "ν = 0.8", source: Table 6.5, params: &nu08 {<<: *dda_nl, nu: 0.8}}
-  dda_nu10: {entry: agents.ensembles.experiment:run, label: "ν = 1.0", source: Table 6.5, params: &nu10 {<<: *dda_nl, nu: 1.0}}
+  dda_nu01: {entry: reproductions.ch6.task:run, label: "ν = 0.1", source: Table 6.5, params: &nu01 {<<: *dda_nl, nu: 0.1}}
+  dda_nu04: {entry: reproductions.ch6.task:run, label: "ν = 0.4", source: Table 6.5, params: &nu04 {<<: *dda_nl, nu: 0.4}}
+  dda_nu05: {entry: reproductions.ch6.task:run, label: "ν = 0.5", source: Table 6.5, params: &nu05 {<<: *dda_nl, nu: 0.5}}
+  dda_nu06: {entry: reproductions.ch6.task:run, label: "ν = 0.6", source: Table 6.5, params: &nu06 {<<: *dda_nl, nu: 0.6}}
+  dda_nu07: {entry: reproductions.ch6.task:run, label: "ν = 0.7", source: Table 6.5, params: &nu07 {<<: *dda_nl, nu: 0.7}}
+  dda_nu08: {entry: reproductions.ch6.task:run, label: "ν = 0.8", source: Table 6.5, params: &nu08 {<<: *dda_nl, nu: 0.8}}
+  dda_nu10: {entry: reproductions.ch6.task:run, label: "ν = 1.0", source: Table 6.5, params: &nu10 {<<: *dda_nl, nu: 1.0}}
   # ---- Tables 6.6 and 6.7: Table 6.10 learners, nu = 0.5
   dda_strong:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "DDA, strong learners"
     source: "Table 6.6 (nu 0.5) with Table 6.10's strong learners"
     params: &dda_strong {<<: *dda_nl, learners: table_6_10_strong, nu: 0.5}
@@ -156,7 +156,7 @@ algorithms:
   # third of the fits here even with Keras's zero biases: up to 5 refits instead of 2, else one run in
   # five fails at its initial learner (measured in the quick run).
   dda_weak:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "DDA, weak learners"
     source: "Table 6.7 (nu 0.5) with Table 6.10's weak learners (5 refits of a degenerate learner)"
     params: &dda_weak {<<: *dda_nl, learners: table_6_10_weak, nu: 0.5, max_refits: 5}
@@ -164,32 +164,32 @@ algorithms:
   # learners minus one, about the size of a DDA ensemble at the table settings (the report prints
   # the DDA runs' mean count beside it).
   bagging_t69:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "bagging (Table 6.9 learners)"
     source: "not in the thesis: 12 refinement-configuration learners on uniform bootstrap samples, equal weights"
     params: &bag69 {method: bagging, weight_init: keras, learners: table_6_9, n_learners: 12}
   bigcnn_t69:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "one CNN, 12x parameters (Table 6.9)"
     source: "not in the thesis: the refinement learner widened to 12 learners' parameters, trained on all of T"
     params: &big69 {method: big_cnn, weight_init: keras, learners: table_6_9, n_learners: 12}
-  bagging_strong: {entry: agents.ensembles.experiment:run, label: "bagging (strong learners)", source: "not in the thesis", params: &bagS {method: bagging, weight_init: keras, learners: table_6_10_strong, n_learners: 12}}
-  bagging_weak: {entry: agents.ensembles.experiment:run, label: "bagging (weak learners)", source: "not in the thesis", params: &bagW {method: bagging, weight_init: keras, learners: table_6_10_weak, n_learners: 12}}
-  bigcnn_strong: {entry: agents.ensembles.experiment:run, label: "one CNN, 12x parameters (strong)", source: "not in the thesis", params: &bigS {method: big_cnn, weight_init: keras, learners: table_6_10_strong, n_learners: 12}}
-  bigcnn_weak: {entry: agents.ensembles.experiment:run, label: "one CNN, 12x parameters (weak)", source: "not in the thesis", params: &bigW {method: big_cnn, weight_init: keras, learners: table_6_10_weak, n_learners: 12}}
+  bagging_strong: {entry: reproductions.ch6.task:run, label: "bagging (strong learners)", source: "not in the thesis", params: &bagS {method: bagging, weight_init: keras, learners: table_6_10_strong, n_learners: 12}}
+  bagging_weak: {entry: reproductions.ch6.task:run, label: "bagging (weak learners)", source: "not in the thesis", params: &bagW {method: bagging, weight_init: keras, learners: table_6_10_weak, n_learners: 12}}
+  bigcnn_strong: {entry: reproductions.ch6.task:run, label: "one CNN, 12x parameters (strong)", source: "not in the thesis", params: &bigS {method: big_cnn, weight_init: keras, learners: table_6_10_strong, n_learners: 12}}
+  bigcnn_weak: {entry: reproductions.ch6.task:run, label: "one CNN, 12x parameters (weak)", source: "not in the thesis", params: &bigW {method: big_cnn, weight_init: keras, learners: table_6_10_weak, n_learners: 12}}
   dda_nl_all:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "DDA NL, refinement learners on all of T"
     source: "not in the thesis: as dda_nl, each refinement learner fitted on all training images instead of the active set R"
     params: &nl_all {<<: *dda_nl, refine_on: all}
   # ---- Figures 6.3 and 6.4: 30 fixed refinement iterations, no stopping criterion
   dda_nl_30:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "NL"
     source: "Figure 6.4: 30 refinement iterations instead of a stopping criterion"
     params: &nl30 {<<: *dda_nl, refinement_iters: 30, stop_eps: null}
   dda_ll_30:
-    entry: agents.ensembles.experiment:run
+    entry: reproductions.ch6.task:run
     label: "LL"
     source: "Figure 6.4, LL variant"
     params: &ll30 {<<: *dda_ll, refinement_iters: 30, stop_eps: null}

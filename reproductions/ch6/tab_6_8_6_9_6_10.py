@@ -7,9 +7,9 @@ from dataclasses import asdict
 
 import pandas as pd
 
-from agents.ensembles.experiment import Params
 from harness.report import Artefact, ReportContext
 from reproductions.ch6 import common
+from reproductions.ch6.task import DDAJobParams
 
 # thesis row name -> LearnerConfig field
 LEARNER_ROWS = [("Learning Rate", "learning_rate"), ("Loss", "loss"), ("Activation Function", "activation"),
@@ -60,7 +60,7 @@ def build(ctx: ReportContext) -> list[Artefact]:
         nl = common.sub(ll_nl, "dda_nl")
         cfgs = common.job_configs(nl)
         given = next(iter(cfgs.values()))["params"] if cfgs else {}
-        p = asdict(Params(**given))  # the defaults the job ran with, too
+        p = asdict(DDAJobParams(**given))  # the defaults the job ran with, too
         rows = [["Nu (ν)", _fmt(ref8.get("nu")), _fmt(p.get("nu"))],
                 ["Generation model type", ref8.get("generation_model", "—"), "CNN"],
                 ["Refinement model type", ref8.get("refinement_model", "—"), "CNN"],

@@ -2,7 +2,7 @@
 # ensemble's parameter count, bagging and (on a binary pair) chapter 6's DDA. The thesis gives no
 # numbers, data sets, architectures or budgets for this chapter (lines 3156-3234): every value
 # below is this project's choice and says so. All methods are one task function,
-# agents.ensembles.lsb_experiment:run (its Params dataclass lists and checks the fields).
+# reproductions.ch7.task:run (its LSBJobParams dataclass lists and checks the fields).
 #
 # Budgets. smoke = a few hundred images, 2 epochs, 3 learners: the pipeline end to end in well
 # under 2 minutes (it runs in the test suite). quick = 4,000 training / 1,000 validation / 2,000
@@ -56,7 +56,7 @@ notes:
 
 algorithms:
   lsb:
-    entry: agents.ensembles.lsb_experiment:run
+    entry: reproductions.ch7.task:run
     label: "LSB, δ > 0"
     # delta: the thesis gives none. With the plain squared norm of (7.3) over a learner's ~70k
     # extractor parameters, delta = 1e-3 makes the diversity term of the order of the
@@ -64,27 +64,27 @@ algorithms:
     source: "Algorithm 7.1 with the diversity term (7.3); delta, p, sizes and architecture are ours"
     params: &lsb {method: lsb, delta: 1.0e-3, p: 4, max_learners: 8, learner: *learner}
   lsb_nodiv:
-    entry: agents.ensembles.lsb_experiment:run
+    entry: reproductions.ch7.task:run
     label: "LSB, δ = 0"
     source: "Algorithm 7.1 without the diversity term (the ablation)"
     params: &lsb0 {<<: *lsb, delta: 0.0}
   single:
-    entry: agents.ensembles.lsb_experiment:run
+    entry: reproductions.ch7.task:run
     label: "one learner"
     source: "not in the thesis: one extractor + head of the LSB architecture on all of T"
     params: &single {method: single, p: 4, max_learners: 8, learner: *learner}
   single_big:
-    entry: agents.ensembles.lsb_experiment:run
+    entry: reproductions.ch7.task:run
     label: "one wide CNN (ensemble's parameters)"
     source: "not in the thesis: the learner widened to the parameter count of an 8-extractor LSB ensemble"
     params: &big {method: single_big, p: 4, max_learners: 8, learner: *learner}
   bagging:
-    entry: agents.ensembles.lsb_experiment:run
+    entry: reproductions.ch7.task:run
     label: "bagging"
     source: "not in the thesis: 8 learners on uniform bootstrap samples, class probabilities averaged"
     params: &bag {method: bagging, p: 4, max_learners: 8, learner: *learner}
   dda:
-    entry: agents.ensembles.lsb_experiment:run
+    entry: reproductions.ch7.task:run
     label: "DDA NL (chapter 6)"
     source: "chapter 6's DDA NL at its table settings (Tables 6.8/6.9 learners, nu 0.2, (6.13) with eps 1e-3)"
     params: &dda

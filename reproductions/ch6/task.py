@@ -1,8 +1,8 @@
 """One run of DDA (thesis Algorithm 6.1) or of a baseline on one binary problem: a harness task.
 
-``run(ctx)`` is the ``entry`` of the chapter 6 methods (``agents.ensembles.experiment:run``). It
+``run(ctx)`` is the ``entry`` of the chapter 6 methods (``reproductions.ch6.task:run``). It
 loads the binary problem named by the data set's config (``ctx.dataset``, see
-:func:`envs.datasets.load_binary_problem`), runs the method that ``ctx.params_obj`` (a
+:func:`imagedata.load_binary_problem`), runs the method that ``ctx.params_obj`` (a
 :class:`DDAJobParams`) describes with seed ``ctx.seed``, logs one row per iteration to ``curve.csv`` and
 returns the final metrics (recorded in ``summary.json``).
 
@@ -189,7 +189,7 @@ def errors(scores: np.ndarray, y: np.ndarray) -> int:
 
 def run(ctx) -> dict[str, Any]:
     """Harness entry: one method on one binary problem with one seed (see the module docstring)."""
-    from envs.datasets import load_binary_problem
+    from imagedata import load_binary_problem
 
     p: DDAJobParams = ctx.params_obj
     t0 = time.perf_counter()
@@ -211,8 +211,6 @@ def run(ctx) -> dict[str, Any]:
 
 
 run.params_class = DDAJobParams
-# the name reproductions/ch6 and the tests import; chapter 7's job parameters are lsb_experiment.LSBJobParams
-Params = DDAJobParams
 
 
 def _learner_stats(H_train, H_val, y_train, y_val) -> dict[str, Any]:

@@ -11,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from envs.datasets.cifar10 import load_cifar10
-from envs.datasets.common import DatasetNotFoundError, ImageDataset, spec_candidates
-from envs.datasets.digits import load_digits_dataset
-from envs.datasets.idx import load_fashion_mnist, load_mnist
-from envs.datasets.sampling import stratified_indices
+from imagedata.cifar10 import load_cifar10
+from imagedata.common import DatasetNotFoundError, ImageDataset, spec_candidates
+from imagedata.digits import load_digits_dataset
+from imagedata.idx import load_fashion_mnist, load_mnist
+from imagedata.sampling import stratified_indices
 
 CIFAR10_PAIRS = {"easy": (3, 8), "hard": (3, 2)}
 CIFAR10_PAIR_SIZES = (10_000, 2_000)  # training, validation images per problem

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.datasets.common import (
+from imagedata.common import (
     DatasetNotFoundError,
     ImageDataset,
     no_data_dir_hint,
@@ -29,7 +29,7 @@ from envs.datasets.common import (
     to_float_images,
     verify_checksum,
 )
-from envs.datasets.image_folder import read_image_folder
+from imagedata.image_folder import read_image_folder
 
 CIFAR10_CLASSES = ("airplane", "automobile", "bird", "cat", "deer",
                    "dog", "frog", "horse", "ship", "truck")
@@ -100,7 +100,7 @@ def cifar10_locations(root: Path) -> list[Path]:
 def _how_to_get(root: Path | None) -> list[str]:
     hints = [no_data_dir_hint()] if root is None else []
     hints += [
-        f"online: envs.datasets.download_cifar10(data_dir) fetches {CIFAR10_URL} "
+        f"online: imagedata.download_cifar10(data_dir) fetches {CIFAR10_URL} "
         f"(md5 {CIFAR10_MD5}) and extracts {CIFAR10_BATCH_DIR}/",
         f"offline: point data_dir / AZIZ_DATA_DIR at the folder holding the shared "
         f"{CIFAR10_JPEG_ARCHIVE} (../shared/data from the repository root); results are then "
@@ -212,7 +212,7 @@ def write_cifar10_batch(path: os.PathLike | str, images_uint8: np.ndarray, label
     images_uint8 = np.asarray(images_uint8, dtype=np.uint8)
     if images_uint8.shape[1:] != (3, 32, 32):
         raise ValueError(f"CIFAR-10 batches hold N x 3 x 32 x 32 images; got {images_uint8.shape}")
-    d = {b"batch_label": b"written by envs.datasets", b"labels": [int(v) for v in labels],
+    d = {b"batch_label": b"written by imagedata", b"labels": [int(v) for v in labels],
          b"data": images_uint8.reshape(len(images_uint8), -1),
          b"filenames": [f"{i:05d}.png".encode() for i in range(len(images_uint8))]}
     path = Path(path)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.datasets.common import (
+from imagedata.common import (
     DatasetNotFoundError,
     ImageDataset,
     no_data_dir_hint,

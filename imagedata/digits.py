@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from envs.datasets.common import ImageDataset
+from imagedata.common import ImageDataset
 
 DIGITS_CLASSES = tuple(str(i) for i in range(10))
 SOURCE_DIGITS = "scikit-learn digits"

@@ -1,6 +1,6 @@
 """One run of Latent Space Boosting (thesis Algorithm 7.1) or of a baseline: a harness task.
 
-``run(ctx)`` is the ``entry`` of the chapter 7 methods (``agents.ensembles.lsb_experiment:run``).
+``run(ctx)`` is the ``entry`` of the chapter 7 methods (``reproductions.ch7.task:run``).
 It loads the classification problem named by the data set's config (``ctx.dataset``, see
 :func:`load_problem`), runs the method that ``ctx.params_obj`` (a :class:`LSBJobParams`) describes with
 seed ``ctx.seed``, logs one row per ensemble size to ``curve.csv`` and returns the final metrics
@@ -28,8 +28,8 @@ Methods (``LSBJobParams.method``):
   fitted on a uniform bootstrap sample of T (|S| = |T|); the ensemble averages their heads' class
   probabilities. One row per added learner.
 * ``dda``: chapter 6's DDA (:func:`agents.ensembles.dda.dda`) with its own learners, for binary
-  problems only; ``dda`` holds overrides of :class:`agents.ensembles.experiment.LSBJobParams` (its DDA
-  fields and learner preset). One row per DDA iteration.
+  problems only; ``dda`` holds overrides of chapter 6's :class:`reproductions.ch6.task.DDAJobParams`
+  (its DDA fields and learner preset). One row per DDA iteration.
 
 Data: training and validation images are disjoint class-stratified draws from the data set's
 training split (validation drives LSB's stopping and DDA's bookkeeping), test images a
@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from agents.ensembles.sizing import widen_to_parameters
-from envs.datasets.sampling import stratified_indices
+from imagedata.sampling import stratified_indices
 
 METHODS = ("lsb", "single", "single_big", "bagging", "dda")
 # LSBConfig fields that LSBJobParams sets itself (everything else goes through ``learner``)
@@ -76,7 +76,7 @@ class LSBJobParams:
     # baselines
     target_learners: int | None = None  # single_big: the ensemble size to match (None = max_learners)
     n_learners: int | None = None  # bagging: ensemble size (None = max_learners)
-    dda: dict = field(default_factory=dict)  # dda: overrides of the chapter 6 LSBJobParams
+    dda: dict = field(default_factory=dict)  # dda: overrides of chapter 6's DDAJobParams
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -86,7 +86,7 @@ class LSBJobParams:
         if not isinstance(self.learner, dict):
             raise ValueError(f"learner must be a mapping of LSBConfig fields; got {self.learner!r}")
         if not isinstance(self.dda, dict):
-            raise ValueError(f"dda must be a mapping of chapter 6 LSBJobParams fields; got {self.dda!r}")
+            raise ValueError(f"dda must be a mapping of chapter 6 DDAJobParams fields; got {self.dda!r}")
         # build what the method uses now, so that a bad value fails before any data is loaded
         self.lsb_config(0)
         if self.method == "dda":
@@ -106,7 +106,7 @@ class LSBJobParams:
                          seed=seed)
 
     def dda_params(self):
-        from agents.ensembles.experiment import DDAJobParams
+        from reproductions.ch6.task import DDAJobParams
 
         over = dict(self.dda)
         if over.get("method", "dda") != "dda":
@@ -149,8 +149,8 @@ def load_problem(spec: dict, n_train: int | None = None, n_val: int | None = Non
     first one found is used; a stand-in's sizes are capped at what it has). Arguments override
     the spec's sizes; a size of None means every image (n_val: 0 is not allowed).
     """
-    from envs.datasets import load_dataset
-    from envs.datasets.common import DatasetNotFoundError, spec_candidates
+    from imagedata import load_dataset
+    from imagedata.common import DatasetNotFoundError, spec_candidates
 
     candidates = spec_candidates(spec, "problem")
     sizes = {"n_train": spec.get("n_train") if n_train is None else n_train,
@@ -242,8 +242,6 @@ def match_learner_parameters(config, in_shape, n_classes: int, target: int):
                                bisection_steps=30)
 
 
-match_parameters = match_learner_parameters  # the name tests/test_ch7_smoke.py imports
-
 
 def _accuracy_percent(pred: np.ndarray, y: np.ndarray) -> float:
     return 100.0 * float(np.mean(np.asarray(pred) == np.asarray(y)))
@@ -287,7 +285,6 @@ def run(ctx) -> dict[str, Any]:
 
 
 run.params_class = LSBJobParams
-Params = LSBJobParams  # the name the tests import; chapter 6's are experiment.DDAJobParams
 
 
 def _finish(ctx, rows_total: int) -> None:

@@ -1,4 +1,4 @@
-"""Image data readers for the ensemble chapter: CIFAR-10 (python batches or the JPEG copy),
+"""Image data readers for the ensemble chapters (6 and 7): CIFAR-10 (python batches or the JPEG copy),
 image folders and tarballs, IDX files (MNIST, Fashion-MNIST), scikit-learn digits, and the
 chapter's binary problems.
 
@@ -7,7 +7,7 @@ The data directory is the ``data_dir`` argument or ``$AZIZ_DATA_DIR``; a missing
 Images are float32 NCHW in [0, 1], labels int64, and every result names its copy in ``source``.
 """
 
-from envs.datasets.binary import (
+from imagedata.binary import (
     CIFAR10_PAIR_SIZES,
     CIFAR10_PAIRS,
     DATASETS,
@@ -17,7 +17,7 @@ from envs.datasets.binary import (
     load_binary_problem,
     load_dataset,
 )
-from envs.datasets.cifar10 import (
+from imagedata.cifar10 import (
     CIFAR10_CLASSES,
     CIFAR10_MD5,
     CIFAR10_SHA256,
@@ -29,7 +29,7 @@ from envs.datasets.cifar10 import (
     read_cifar10_batches,
     write_cifar10_batch,
 )
-from envs.datasets.common import (
+from imagedata.common import (
     CACHE_DIR_ENV,
     DATA_DIR_ENV,
     DatasetNotFoundError,
@@ -38,10 +38,10 @@ from envs.datasets.common import (
     resolve_data_dir,
     verify_checksum,
 )
-from envs.datasets.digits import load_digits_dataset
-from envs.datasets.idx import load_fashion_mnist, load_mnist, read_idx, read_idx_folder, write_idx
-from envs.datasets.image_folder import list_classes, read_image_folder
-from envs.datasets.sampling import class_counts, stratified_indices
+from imagedata.digits import load_digits_dataset
+from imagedata.idx import load_fashion_mnist, load_mnist, read_idx, read_idx_folder, write_idx
+from imagedata.image_folder import list_classes, read_image_folder
+from imagedata.sampling import class_counts, stratified_indices
 
 __all__ = [
     "BinaryPair", "CACHE_DIR_ENV", "CIFAR10_CLASSES", "CIFAR10_MD5", "CIFAR10_PAIRS",

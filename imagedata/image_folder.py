@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from envs.datasets.common import (
+from imagedata.common import (
     ImageDataset,
     resolve_cache_dir,
     save_npy_atomic,
