@@ -386,7 +386,7 @@ def test_lpboost_margin_equals_the_dual_objective():
     rho - lam sum xi is the mean of the ensemble's k smallest margins, computed here from H and
     alpha; it equals the dual objective beta, a second solver (Clarabel) agrees on the final
     columns, and every margin is positive (the training set is separated)."""
-    from agents.ensembles.lpboost import lpboost, lpboost_config
+    from agents.ensembles.dda import lpboost, lpboost_config
     from agents.ensembles.master import solve_master
 
     p = binary_pair(load_digits_dataset(), 4, 9, seed=0)

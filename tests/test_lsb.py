@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-import agents.ensembles.lsb as lsb
+import agents.ensembles.lsb.algorithm as lsb  # the module whose fit() the spies below patch
 from agents.ensembles.lsb import (
     LatentSpaceBoosting,
     LSBConfig,

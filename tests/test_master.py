@@ -370,7 +370,7 @@ def test_master_problem_is_deterministic():
 
 
 def test_master_problem_recovers_from_a_failed_hot_start(monkeypatch):
-    import agents.ensembles.master_warm as master_module
+    import agents.ensembles.master.warm as master_module
 
     H, y = _instance(600, 5, seed=4)
     master = MasterProblem(y, 0.2)

@@ -1,10 +1,11 @@
-"""Ensemble learning of thesis chapters 6 and 7.
+"""Ensemble learning of thesis chapters 6 and 7, one package per method.
 
-Chapter 6, DDA and LPBoost: the LP master problem (``master``, re-exported here), the CNN base
-learners (``learners``), Algorithm 6.1 (``dda``) and one harness job of it (``experiment``).
-Chapter 7, Latent Space Boosting: its configuration (``lsb_config``), extractors, heads and the
-combination MLP (``lsb_learners``), Algorithm 7.1 (``lsb``) and one harness job (``lsb_experiment``).
-``sizing`` widens a learner to a parameter budget for the "one big learner" baselines of both.
+``dda``: DDA (Algorithm 6.1) and LPBoost, the column generation it builds on; ``master``: their LP
+master problem (6.5)/(6.6) (re-exported here); ``lsb``: Latent Space Boosting (Algorithm 7.1).
+Shared by both chapters: ``learners``, the VGG-style CNN base learners (Tables 6.9/6.10) whose building
+blocks LSB's extractors reuse, and ``sizing``, which widens a learner to a parameter budget for the
+"one big learner" baselines. The harness jobs that run them are the chapters' own
+(``reproductions/ch6/task.py``, ``reproductions/ch7/task.py``).
 
 Submodules are imported on demand so that solving a master problem does not pull in torch.
 """

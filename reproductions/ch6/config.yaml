@@ -54,7 +54,7 @@ algorithms:
   # dead, i.e. the learner constant, in 3 of 5 weak-learner runs of the earlier quick records).
   # degenerate_action "refit": a learner with (near-)constant outputs over T never enters the
   # master problem; it is refitted with a new seed up to twice, then the phase ends (not in the
-  # thesis; agents/ensembles/dda.py and the report's "Why refinement learners degenerate").
+  # thesis; agents/ensembles/dda/algorithm.py and the report's "Why refinement learners degenerate").
   dda_nl:
     entry: reproductions.ch6.task:run
     label: "DDA NL"

@@ -16,7 +16,7 @@ Methods (``DDAJobParams.method``):
   ``refine_on: all`` fits the refinement learners on all of T instead of the active set (the
   "all training data" comparison).
 * ``lpboost``: LPBoost (Demiriz, Bennett and Shawe-Taylor 2002) with the same learners and master
-  (:mod:`agents.ensembles.lpboost`): no generation phase, every new learner fitted on all of T
+  (:mod:`agents.ensembles.dda.lpboost`): no generation phase, every new learner fitted on all of T
   to maximise the u-weighted edge (the linear loss (6.18)), stopped by (6.13) or after
   ``refinement_iters`` learners. Rows and metrics as ``dda``.
 * ``bagging``: ``n_learners`` learners of the refinement configuration, each fitted with the
@@ -138,7 +138,7 @@ class DDAJobParams:
                         refine_on=self.refine_on, degenerate_action=self.degenerate_action,
                         max_refits=self.max_refits, linear_warmup_epochs=self.linear_warmup_epochs, seed=seed)
         if self.method == "lpboost":
-            from agents.ensembles.lpboost import lpboost_config
+            from agents.ensembles.dda import lpboost_config
 
             cfg = lpboost_config(cfg)
         return cfg

@@ -149,7 +149,7 @@ def section(ctx: ReportContext) -> str:
              f"below names the runs that test it (all on {common.env_label(ctx, common.HARD)}, the pair where it was "
              "worst) and the rule for its outcome. The `diag_*_off` arms reproduce the earlier behaviour (no guard, "
              "no warm-up); every other arm runs with the guard, which refits a degenerate learner with a new seed up "
-             "to twice and ends the phase when all three fits are degenerate (`agents/ensembles/dda.py`). "
+             "to twice and ends the phase when all three fits are degenerate (`agents/ensembles/dda/algorithm.py`). "
              "A learner is degenerate when the standard deviation of its scores over T is below 0.01 or when it "
              "calls more than 99 % of T one class.", "", _table(present), ""]
 

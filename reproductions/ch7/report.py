@@ -3,7 +3,7 @@
 The chapter reports no numbers (lines 3226-3232), so the ids are its statements: Algorithm 7.1
 (accuracy per added learner), the efficiency of section 7.1 (accuracy against parameter count of
 every model), the diversity term of (7.3) (with and without it) and the verdict of section 7.4.
-Figure 7.1 is a schematic of the architecture, which ``agents/ensembles/lsb.py`` implements; it
+Figure 7.1 is a schematic of the architecture, which ``agents/ensembles/lsb/`` implements; it
 has no data to reproduce.
 """
 

@@ -1,6 +1,6 @@
 """The master problem (6.6) kept in one HiGHS model across column generation (DDA, LPBoost):
 each new learner is added to the model and the LP re-solved from the previous basis
-(:class:`MasterProblem`). The cold, from-scratch solve is :func:`agents.ensembles.master.solve_master`;
+(:class:`MasterProblem`). The cold, from-scratch solve is :func:`agents.ensembles.master.solve.solve_master`;
 both give the same optimum (see the class docstring for what is and is not guaranteed about duals).
 """
 
@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from agents.ensembles.master_lp import (
+from agents.ensembles.master.lp import (
     HIGHS_ADD_TOL,
     WARM_HIGHS_OPTIONS,
     MasterSolution,

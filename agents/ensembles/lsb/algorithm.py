@@ -67,10 +67,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from agents.ensembles.lsb_config import (  # noqa: F401  (re-exported)
-    DIVERSITY_NORMS,
-    DIVERSITY_PARAMS,
-    EXTRACTORS,
+from agents.ensembles.lsb.config import (
     PARTITIONS,
     ROLE_COMBINER,
     ROLE_DIVERSE,
@@ -81,19 +78,13 @@ from agents.ensembles.lsb_config import (  # noqa: F401  (re-exported)
     check_positive_int,
     derive_seed,
 )
-from agents.ensembles.lsb_learners import (  # noqa: F401  (re-exported)
+from agents.ensembles.lsb.learners import (
     LatentLearner,
-    build_combiner,
-    build_extractor,
-    build_head,
-    diversity_term,
     fit_combiner,
     fit_latent_learner,
-    fit_single_learner,
     freeze,
     latent_features,
     mean_parameters,
-    squared_distance,
 )
 
 # ------------------------------------------------------------------------------------ partition

@@ -4,7 +4,7 @@ A latent space base learner is an extractor g (images -> latent features) with a
 (latent features -> class logits), fitted with (7.2), or with the diversity term of (7.3) added
 (:func:`fit_latent_learner`); the combination MLP phi_hat is fitted on the concatenated latent
 features of frozen extractors, (7.4) (:func:`fit_combiner`). The fitting loop and the batched
-forward pass are chapter 6's (:mod:`agents.ensembles.learners`). Re-exported by
+forward pass are chapter 6's (:mod:`agents.ensembles.learners`). Re-exported by the package
 :mod:`agents.ensembles.lsb`.
 """
 
@@ -25,7 +25,7 @@ from agents.ensembles.learners import (
     forward_batches,
     train_minibatches,
 )
-from agents.ensembles.lsb_config import (
+from agents.ensembles.lsb.config import (
     DIVERSITY_NORMS,
     ROLE_SINGLE,
     LSBConfig,

@@ -2,7 +2,7 @@
 
 :class:`LSBConfig` holds the extractor, head, combination MLP and Algorithm 7.1 settings;
 :func:`derive_seed` gives every model its own random stream; :func:`check_data` validates images
-and labels. Re-exported by :mod:`agents.ensembles.lsb`.
+and labels. Re-exported by the package :mod:`agents.ensembles.lsb`.
 """
 
 from __future__ import annotations

@@ -25,7 +25,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from agents.ensembles.dda import DDAConfig, DDAResult, FitFn, dda
+from agents.ensembles.dda.algorithm import DDAConfig, DDAResult, FitFn, dda
 from agents.ensembles.learners import fit_base_learner
 
 

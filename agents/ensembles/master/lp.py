@@ -1,6 +1,6 @@
 """Building blocks of the LP master problem (6.5)/(6.6), shared by the cold solve
-(:func:`agents.ensembles.master.solve_master`) and the warm-started one
-(:class:`agents.ensembles.master_warm.MasterProblem`): input checks, the solution record, the HiGHS
+(:func:`agents.ensembles.master.solve.solve_master`) and the warm-started one
+(:class:`agents.ensembles.master.warm.MasterProblem`): input checks, the solution record, the HiGHS
 and cvxpy models of (6.6) and (6.5), and the working-set rules. The maths and sign conventions are
 in :mod:`agents.ensembles.master`'s docstring.
 """
