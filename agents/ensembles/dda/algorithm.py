@@ -297,6 +297,209 @@ class DDAResult:
 FitFn = Callable[..., BaseLearner]
 
 
+# (learner, its scores on T, its scores on the validation set or None, its record, rejected attempts before it)
+Fitted = tuple[BaseLearner, np.ndarray, np.ndarray | None, LearnerRecord, int]
+
+
+class _DDARun:
+    """One run of Algorithm 6.1: the data, the learners accepted so far with their outputs, and every
+    record. :func:`dda` calls the phases in order: :meth:`initial_phase`, :meth:`generation_phase`
+    (optional), :meth:`refinement_phase`, then :meth:`result`."""
+
+    def __init__(self, x_train: np.ndarray, y_train: np.ndarray, config: DDAConfig, x_val: np.ndarray | None,
+                 y_val: np.ndarray | None, fit: FitFn, log: Callable[[IterationRecord], None] | None):
+        self.t0 = time.perf_counter()
+        y_train = np.asarray(y_train)
+        if not np.all(np.isin(y_train, (-1, 1))):
+            raise ValueError(f"y_train must be -1 or +1; got {np.unique(y_train)[:5].tolist()}")
+        self.x_train, self.y_train, self.x_val, self.y_val = x_train, y_train, x_val, y_val
+        self.config, self.fit, self.log = config, fit, log
+        self.have_val = x_val is not None and y_val is not None
+        self.rng = np.random.default_rng(config.seed)
+        self.all_idx = np.arange(len(y_train))
+        self.learners: list[BaseLearner] = []
+        self.cols_train: list[np.ndarray] = []
+        self.cols_val: list[np.ndarray] = []
+        self.history: list[IterationRecord] = []
+        self.records: list[LearnerRecord] = []  # every fit, accepted or rejected
+        self.accepted_records: list[LearnerRecord] = []
+        self.seed = config.seed * 1000  # the last learner seed handed out
+        self.guard = config.degenerate_action == "refit"
+        self.last_scores: tuple = (None, None)  # the last fit's scores on T and on the validation set
+        warm = config.warm_start and str(config.solver).lower() == "highs"
+        self.master_problem = MasterProblem(y_train, config.nu) if warm else None
+        self.master: MasterSolution | None = None
+        self.stop_reason = "refinement iterations done"
+
+    # ------------------------------------------------------------------------------- helpers
+
+    def next_seed(self) -> int:
+        self.seed += 1
+        return self.seed
+
+    def fit_checked(self, idx: np.ndarray, lcfg: LearnerConfig, phase: str, it: int, weight=None) -> Fitted | None:
+        """Fit on T[idx]; refit with new seeds while the learner is degenerate (guard on). None when
+        every attempt was degenerate."""
+        config, x_train, y_train, y_val = self.config, self.x_train, self.y_train, self.y_val
+        for attempt in range(config.max_refits + 1 if self.guard else 1):
+            seed = self.next_seed()
+            h = self.fit(x_train[idx], y_train[idx], lcfg, sample_weight=weight, seed=seed)
+            h_tr = h.predict(x_train)
+            h_va = h.predict(self.x_val) if self.have_val else None
+            d = learner_diagnostics(h_tr, y_train, std_tol=config.degenerate_std,
+                                    class_frac_tol=config.degenerate_class_frac)
+            ok = not (self.guard and d["degenerate"])
+            rec = LearnerRecord(phase=phase, iteration=it, attempt=attempt, seed=seed, fit_points=int(idx.size),
+                                misclassified_fit=int(misclassified(h_tr[idx], y_train[idx]).sum()),
+                                misclassified_train=d["misclassified"],
+                                misclassified_val=int(misclassified(h_va, y_val).sum()) if self.have_val else None,
+                                output_std=d["output_std"], predicted_positive_frac=d["predicted_positive_frac"],
+                                degenerate=d["degenerate"], reason=d["reason"], accepted=ok)
+            self.records.append(rec)
+            self.last_scores = (h_tr, h_va)
+            if ok:
+                return h, h_tr, h_va, rec, attempt
+        return None
+
+    def add(self, fitted: Fitted) -> None:
+        h, h_tr, h_va, rec, _ = fitted
+        self.learners.append(h)
+        self.cols_train.append(h_tr)
+        if self.have_val:
+            self.cols_val.append(h_va)
+        self.accepted_records.append(rec)
+
+    def record(self, phase: str, it: int, master: MasterSolution | None, R: np.ndarray | None, overlap: int | None,
+               edge: float | None, fit_points: int, master_time: float | None, diag: dict | None = None) -> None:
+        """Append the iteration's :class:`IterationRecord` (the ensemble as it is now) and pass it to ``log``."""
+        y_train, y_val, have_val = self.y_train, self.y_val, self.have_val
+        H = np.column_stack(self.cols_train)
+        alpha = np.array([1.0]) if master is None else master.alpha
+        Hv = np.column_stack(self.cols_val) if have_val else None
+        rec = IterationRecord(
+            phase=phase,
+            iteration=it,
+            n_learners=len(self.learners),
+            misclassified_train=int(misclassified(ensemble_scores(H, alpha), y_train).sum()),
+            misclassified_val=int(misclassified(ensemble_scores(Hv, alpha), y_val).sum()) if have_val else None,
+            learner_misclassified_train=int(misclassified(self.cols_train[-1], y_train).sum()),
+            learner_misclassified_val=int(misclassified(self.cols_val[-1], y_val).sum()) if have_val else None,
+            master_objective=None if master is None else master.objective,
+            beta=None if master is None else float(master.beta),
+            alpha=alpha.tolist(),
+            active_set_size=None if R is None else int(R.size),
+            active_overlap=overlap,
+            edge=edge,
+            diversity_train=average_diversity(H, y_train, alpha),
+            diversity_val=average_diversity(Hv, y_val, alpha) if have_val else None,
+            fit_points=int(fit_points),
+            wall_time=time.perf_counter() - self.t0,
+            master_time=master_time,
+            learner_output_std=self.accepted_records[-1].output_std,
+            learner_misclassified_fit=self.accepted_records[-1].misclassified_fit,
+            **(diag or {}),
+        )
+        self.history.append(rec)
+        if self.log is not None:
+            self.log(rec)
+
+    def solve_and_update(self) -> MasterSolution:
+        """SOLVEMPANDUPDATEENS (Algorithm 6.3): the master problem over every learner accepted so far."""
+        if self.master_problem is not None:  # the new learners' columns, then a re-solve from the last basis
+            for col in self.cols_train[self.master_problem.n_learners:]:
+                self.master_problem.add_column(col)
+            return self.master_problem.solve()
+        # cold: rank the working set's points by the old weights
+        master = self.master
+        alpha0 = None if master is None else np.append(master.alpha, np.zeros(len(self.learners) - master.alpha.size))
+        return solve_master(np.column_stack(self.cols_train), self.y_train, self.config.nu, self.config.solver,
+                            alpha0=alpha0)
+
+    # -------------------------------------------------------------------------------- phases
+
+    def initial_phase(self) -> None:
+        """Line 2: one learner on all of T (raises DegenerateLearnerError when it stays degenerate)."""
+        config = self.config
+        fitted = self.fit_checked(self.all_idx, config.initial, "initial", 0)
+        if fitted is None:
+            raise DegenerateLearnerError(
+                f"the initial learner is degenerate in all {config.max_refits + 1} fits "
+                f"({self.records[-1].reason}); its configuration cannot fit this data: {config.initial}",
+                self.records, *self.last_scores)
+        self.add(fitted)
+        self.record("initial", 0, None, None, None, None, len(self.y_train), None, {"rejected_attempts": fitted[4]})
+
+    def generation_phase(self) -> None:
+        """Lines 4-11: learners on error-based bootstrap samples until two active sets overlap (or a fixed count)."""
+        config = self.config
+        R = np.zeros(0, dtype=np.int64)
+        for it in range(1, config.max_generation_iters + 1):
+            R_prev = R
+            S = bootstrap_data(self.cols_train[-1], self.y_train, self.rng, sample_from=config.bootstrap_from)
+            fitted = self.fit_checked(S, config.generation, "generation", it)
+            if fitted is None:  # no usable learner from this sample: the phase ends here
+                break
+            self.add(fitted)
+            self.master = master = self.solve_and_update()
+            R = active_set(master, config.active_tol)
+            overlap = int(np.intersect1d(R, R_prev).size)
+            self.record("generation", it, master, R, overlap, None, S.size, master.solve_time,
+                        {"rejected_attempts": fitted[4]})
+            if config.generation_stop == "relative" and overlap > config.sigma * R.size:  # line 11
+                break
+
+    def refinement_phase(self) -> None:
+        """Lines 12-17: learners on the active set R (or all of T), stopped by (6.13) or the iteration count."""
+        config, y_train, all_idx = self.config, self.y_train, self.all_idx
+        if self.master is None:
+            self.master = self.solve_and_update()
+        refine_cfg = config.refinement_learner()
+        for it in range(1, config.refinement_iters + 1):
+            master = self.master
+            R = active_set(master, config.active_tol)
+            fit_idx = R if config.refine_on == "active" else all_idx
+            weight = master.u[fit_idx] if config.variant == "LL" else None
+            diag = {
+                "active_positive_frac": float(np.mean(y_train[R] > 0)) if R.size else None,
+                "active_misclassified_frac": float(np.mean(master.margins[R] <= 0)) if R.size else None,
+                "constant_edge": float(abs(np.dot(master.u, y_train))),
+            }
+            fitted = self.fit_checked(fit_idx, refine_cfg, "refinement", it, weight)
+            if fitted is None:
+                self.stop_reason = (f"degenerate learner: all {config.max_refits + 1} fits of refinement iteration "
+                                    f"{it} were degenerate ({self.records[-1].reason})")
+                break
+            h_train = fitted[1]
+            edge = float(np.dot(master.u * y_train, h_train))
+            if config.stop_eps is not None and edge <= master.beta + config.stop_eps:  # (6.13)
+                self.stop_reason = f"(6.13): edge {edge:.6g} <= beta {master.beta:.6g} + eps"
+                fitted[3].accepted, fitted[3].reason = False, f"not added: {self.stop_reason}"
+                break
+            outside = np.setdiff1d(all_idx, fit_idx, assume_unique=True)
+            diag["learner_misclassified_outside_fit"] = int(misclassified(h_train[outside], y_train[outside]).sum())
+            diag["rejected_attempts"] = fitted[4]
+            self.add(fitted)
+            self.master = master = self.solve_and_update()
+            self.record("refinement", it, master, active_set(master, config.active_tol), None, edge, fit_idx.size,
+                        master.solve_time, diag)
+
+    def result(self) -> DDAResult:
+        master = self.master
+        for rec, a in zip(self.accepted_records, master.alpha):
+            rec.alpha = float(a)
+        return DDAResult(
+            learners=self.learners,
+            alpha=master.alpha,
+            history=self.history,
+            master=master,
+            stop_reason=self.stop_reason,
+            config=self.config,
+            H_train=np.column_stack(self.cols_train),
+            H_val=np.column_stack(self.cols_val) if self.have_val else None,
+            learner_records=self.records,
+        )
+
+
 def dda(
     x_train: np.ndarray,
     y_train: np.ndarray,
@@ -317,173 +520,9 @@ def dda(
         fit: ``fit(x, y, learner_config, sample_weight=None, seed=...) -> BaseLearner``.
         log: called with each IterationRecord as soon as it is complete.
     """
-    t0 = time.perf_counter()
-    y_train = np.asarray(y_train)
-    if not np.all(np.isin(y_train, (-1, 1))):
-        raise ValueError(f"y_train must be -1 or +1; got {np.unique(y_train)[:5].tolist()}")
-    have_val = x_val is not None and y_val is not None
-    rng = np.random.default_rng(config.seed)
-    learners: list[BaseLearner] = []
-    cols_train: list[np.ndarray] = []
-    cols_val: list[np.ndarray] = []
-    history: list[IterationRecord] = []
-    records: list[LearnerRecord] = []
-    accepted_records: list[LearnerRecord] = []
-    seed_counter = [config.seed * 1000]
-    guard = config.degenerate_action == "refit"
-    last_scores: list = [None, None]  # the last fit's scores on T and on the validation set
-
-    def next_seed() -> int:
-        seed_counter[0] += 1
-        return seed_counter[0]
-
-    def fit_checked(idx: np.ndarray, lcfg: LearnerConfig, phase: str, it: int, weight=None):
-        """Fit on T[idx]; refit with new seeds while the learner is degenerate (guard on). Returns
-        (learner, scores on T, scores on val, its record, rejected attempts) or None when every
-        attempt was degenerate."""
-        for attempt in range(config.max_refits + 1 if guard else 1):
-            seed = next_seed()
-            h = fit(x_train[idx], y_train[idx], lcfg, sample_weight=weight, seed=seed)
-            h_tr = h.predict(x_train)
-            h_va = h.predict(x_val) if have_val else None
-            d = learner_diagnostics(h_tr, y_train, std_tol=config.degenerate_std,
-                                    class_frac_tol=config.degenerate_class_frac)
-            ok = not (guard and d["degenerate"])
-            rec = LearnerRecord(phase=phase, iteration=it, attempt=attempt, seed=seed, fit_points=int(idx.size),
-                                misclassified_fit=int(misclassified(h_tr[idx], y_train[idx]).sum()),
-                                misclassified_train=d["misclassified"],
-                                misclassified_val=int(misclassified(h_va, y_val).sum()) if have_val else None,
-                                output_std=d["output_std"], predicted_positive_frac=d["predicted_positive_frac"],
-                                degenerate=d["degenerate"], reason=d["reason"], accepted=ok)
-            records.append(rec)
-            last_scores[:] = [h_tr, h_va]
-            if ok:
-                return h, h_tr, h_va, rec, attempt
-        return None
-
-    def add(fitted):
-        h, h_tr, h_va, rec, _ = fitted
-        learners.append(h)
-        cols_train.append(h_tr)
-        if have_val:
-            cols_val.append(h_va)
-        accepted_records.append(rec)
-
-    def record(phase, it, master, R, overlap, edge, fit_points, master_time, diag=None):
-        H = np.column_stack(cols_train)
-        alpha = np.array([1.0]) if master is None else master.alpha
-        Hv = np.column_stack(cols_val) if have_val else None
-        rec = IterationRecord(
-            phase=phase,
-            iteration=it,
-            n_learners=len(learners),
-            misclassified_train=int(misclassified(ensemble_scores(H, alpha), y_train).sum()),
-            misclassified_val=int(misclassified(ensemble_scores(Hv, alpha), y_val).sum()) if have_val else None,
-            learner_misclassified_train=int(misclassified(cols_train[-1], y_train).sum()),
-            learner_misclassified_val=int(misclassified(cols_val[-1], y_val).sum()) if have_val else None,
-            master_objective=None if master is None else master.objective,
-            beta=None if master is None else float(master.beta),
-            alpha=alpha.tolist(),
-            active_set_size=None if R is None else int(R.size),
-            active_overlap=overlap,
-            edge=edge,
-            diversity_train=average_diversity(H, y_train, alpha),
-            diversity_val=average_diversity(Hv, y_val, alpha) if have_val else None,
-            fit_points=int(fit_points),
-            wall_time=time.perf_counter() - t0,
-            master_time=master_time,
-            learner_output_std=accepted_records[-1].output_std,
-            learner_misclassified_fit=accepted_records[-1].misclassified_fit,
-            **(diag or {}),
-        )
-        history.append(rec)
-        if log is not None:
-            log(rec)
-
-    warm = config.warm_start and str(config.solver).lower() == "highs"
-    master_problem = MasterProblem(y_train, config.nu) if warm else None
-
-    def solve_and_update() -> MasterSolution:
-        # SOLVEMPANDUPDATEENS (Algorithm 6.3)
-        if master_problem is not None:  # the new learners' columns, then a re-solve from the last basis
-            for col in cols_train[master_problem.n_learners:]:
-                master_problem.add_column(col)
-            return master_problem.solve()
-        # cold: rank the working set's points by the old weights
-        alpha0 = None if master is None else np.append(master.alpha, np.zeros(len(learners) - master.alpha.size))
-        return solve_master(np.column_stack(cols_train), y_train, config.nu, config.solver, alpha0=alpha0)
-
-    all_idx = np.arange(len(y_train))
-    # initial phase (line 2)
-    fitted = fit_checked(all_idx, config.initial, "initial", 0)
-    if fitted is None:
-        raise DegenerateLearnerError(
-            f"the initial learner is degenerate in all {config.max_refits + 1} fits "
-            f"({records[-1].reason}); its configuration cannot fit this data: {config.initial}",
-            records, *last_scores)
-    add(fitted)
-    master = None
-    record("initial", 0, None, None, None, None, len(y_train), None, {"rejected_attempts": fitted[4]})
-
-    R = np.zeros(0, dtype=np.int64)
-    stop_reason = "refinement iterations done"
-    if config.use_generation_phase:  # lines 4-11
-        for it in range(1, config.max_generation_iters + 1):
-            R_prev = R
-            S = bootstrap_data(cols_train[-1], y_train, rng, sample_from=config.bootstrap_from)
-            fitted = fit_checked(S, config.generation, "generation", it)
-            if fitted is None:  # no usable learner from this sample: the phase ends here
-                break
-            add(fitted)
-            master = solve_and_update()
-            R = active_set(master, config.active_tol)
-            overlap = int(np.intersect1d(R, R_prev).size)
-            record("generation", it, master, R, overlap, None, S.size, master.solve_time,
-                   {"rejected_attempts": fitted[4]})
-            if config.generation_stop == "relative" and overlap > config.sigma * R.size:  # line 11
-                break
-
-    if master is None:
-        master = solve_and_update()
-    refine_cfg = config.refinement_learner()
-    for it in range(1, config.refinement_iters + 1):  # lines 12-17
-        R = active_set(master, config.active_tol)
-        fit_idx = R if config.refine_on == "active" else all_idx
-        weight = master.u[fit_idx] if config.variant == "LL" else None
-        diag = {
-            "active_positive_frac": float(np.mean(y_train[R] > 0)) if R.size else None,
-            "active_misclassified_frac": float(np.mean(master.margins[R] <= 0)) if R.size else None,
-            "constant_edge": float(abs(np.dot(master.u, y_train))),
-        }
-        fitted = fit_checked(fit_idx, refine_cfg, "refinement", it, weight)
-        if fitted is None:
-            stop_reason = (f"degenerate learner: all {config.max_refits + 1} fits of refinement iteration {it} "
-                           f"were degenerate ({records[-1].reason})")
-            break
-        h_train = fitted[1]
-        edge = float(np.dot(master.u * y_train, h_train))
-        if config.stop_eps is not None and edge <= master.beta + config.stop_eps:  # (6.13)
-            stop_reason = f"(6.13): edge {edge:.6g} <= beta {master.beta:.6g} + eps"
-            fitted[3].accepted, fitted[3].reason = False, f"not added: {stop_reason}"
-            break
-        outside = np.setdiff1d(all_idx, fit_idx, assume_unique=True)
-        diag["learner_misclassified_outside_fit"] = int(misclassified(h_train[outside], y_train[outside]).sum())
-        diag["rejected_attempts"] = fitted[4]
-        add(fitted)
-        master = solve_and_update()
-        record("refinement", it, master, active_set(master, config.active_tol), None, edge, fit_idx.size,
-               master.solve_time, diag)
-
-    for rec, a in zip(accepted_records, master.alpha):
-        rec.alpha = float(a)
-    return DDAResult(
-        learners=learners,
-        alpha=master.alpha,
-        history=history,
-        master=master,
-        stop_reason=stop_reason,
-        config=config,
-        H_train=np.column_stack(cols_train),
-        H_val=np.column_stack(cols_val) if have_val else None,
-        learner_records=records,
-    )
+    run = _DDARun(x_train, y_train, config, x_val, y_val, fit, log)
+    run.initial_phase()
+    if config.use_generation_phase:
+        run.generation_phase()
+    run.refinement_phase()
+    return run.result()

@@ -75,22 +75,8 @@ def solve_master(
     """
     t_start = time.perf_counter()
     H, y, nu = check_inputs(H, y, nu)
-    key = str(solver).lower()
-    if key not in SOLVERS:
-        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
-    cvx_solver, default_form = SOLVERS[key]
-    form = default_form if formulation is None else formulation
-    if form not in FORMULATIONS:
-        raise ValueError(f"formulation must be one of {FORMULATIONS}; got {formulation!r}")
-    if backend not in ("auto", "cvxpy", "highspy"):
-        raise ValueError(f"backend must be 'auto', 'cvxpy' or 'highspy'; got {backend!r}")
-    if backend == "auto":
-        backend = "highspy" if (key, form) == ("highs", "dual") else "cvxpy"
-    if backend == "highspy" and (key != "highs" or form != "dual"):
-        raise ValueError(f"backend='highspy' solves (6.6) with HiGHS only; got solver={solver!r}, "
-                         f"formulation={form!r}")
-    if not working_set_factor >= 1.0:
-        raise ValueError(f"working_set_factor must be >= 1; got {working_set_factor!r}")
+    key, form, backend = _check_options(solver, formulation, backend, working_set_factor)
+    cvx_solver = SOLVERS[key][0]
 
     m, n = H.shape
     lam = 1.0 / (nu * m)
@@ -120,17 +106,53 @@ def solve_master(
                 )
         W = initial_working_set(A, a0, nu, working_set_factor)
 
-    n_rounds = 0
-    while True:
-        n_rounds += 1
+    def solve_on(W: np.ndarray) -> tuple:
         alpha, u_W, rho, beta, obj, status = lp(A[W], lam, cvx_solver, opts)
         if alpha is None:
             raise MasterSolveError(
                 f"{key} returned status {status!r} on the master problem "
                 f"({W.size} points x {n} learners, nu={nu})"
             )
+        return alpha, u_W, rho, beta, obj, status
+
+    (alpha, u_W, rho, beta, obj, status), W, n_rounds = _grow_working_set(solve_on, A, W, add_tol, max_rounds)
+    u = np.zeros(m)
+    u[W] = u_W
+    return make_solution(A, alpha, u, rho, beta, obj, lam, nu, solver=key, formulation=form, backend=backend,
+                     status=str(status), t_start=t_start, n_rounds=n_rounds, working_set_size=int(W.size))
+
+
+def _check_options(solver: str, formulation: str | None, backend: str, working_set_factor: float) -> tuple[str, str, str]:
+    """:func:`solve_master`'s choices checked and resolved: (solver key, formulation, backend)."""
+    key = str(solver).lower()
+    if key not in SOLVERS:
+        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
+    form = SOLVERS[key][1] if formulation is None else formulation
+    if form not in FORMULATIONS:
+        raise ValueError(f"formulation must be one of {FORMULATIONS}; got {formulation!r}")
+    if backend not in ("auto", "cvxpy", "highspy"):
+        raise ValueError(f"backend must be 'auto', 'cvxpy' or 'highspy'; got {backend!r}")
+    if backend == "auto":
+        backend = "highspy" if (key, form) == ("highs", "dual") else "cvxpy"
+    if backend == "highspy" and (key != "highs" or form != "dual"):
+        raise ValueError(f"backend='highspy' solves (6.6) with HiGHS only; got solver={solver!r}, "
+                         f"formulation={form!r}")
+    if not working_set_factor >= 1.0:
+        raise ValueError(f"working_set_factor must be >= 1; got {working_set_factor!r}")
+    return key, form, backend
+
+
+def _grow_working_set(solve_on, A: np.ndarray, W: np.ndarray, add_tol: float, max_rounds: int) -> tuple:
+    """Solve on the working set W, add every outside point of negative reduced cost, repeat until there is
+    none (all of T after ``max_rounds``). Returns (the last solve's result, the final W, the rounds)."""
+    m = A.shape[0]
+    n_rounds = 0
+    while True:
+        n_rounds += 1
+        solved = solve_on(W)
         if W.size == m:
             break
+        alpha, rho = solved[0], solved[2]
         outside = np.ones(m, dtype=bool)
         outside[W] = False
         violators = negative_reduced_cost_points(A, alpha, rho, outside, add_tol)
@@ -140,10 +162,4 @@ def solve_master(
             W = np.arange(m)
         else:
             W = np.union1d(W, violators)
-
-    u = np.zeros(m)
-    u[W] = u_W
-    return make_solution(A, alpha, u, rho, beta, obj, lam, nu, solver=key, formulation=form, backend=backend,
-                     status=str(status), t_start=t_start, n_rounds=n_rounds, working_set_size=int(W.size))
-
-
+    return solved, W, n_rounds
