@@ -68,6 +68,34 @@ def check_ent_coef(ent_coef: str | float) -> None:
         raise ValueError(f"ent_coef must be a number, 'auto' or 'auto_<initial value>', got {ent_coef!r}") from None
 
 
+def check_cramer_arguments(cramer: str, sigma_min: float, sigma_max: float, grid_points: int, grid_bound: float,
+                           psi_sample_size: int) -> None:
+    """Raise ``ValueError`` naming the first of C-DSAC's own arguments that is out of range."""
+    if cramer not in CRAMER_MODES:
+        raise ValueError(f"Unknown cramer mode {cramer!r}; accepted: {', '.join(map(repr, CRAMER_MODES))}")
+    check_sigma_bounds(sigma_min, sigma_max)
+    if int(grid_points) != grid_points or grid_points < 2:
+        raise ValueError(f"grid_points must be an integer >= 2, got {grid_points!r}")
+    if not grid_bound > 0:
+        raise ValueError(f"grid_bound must be positive, got {grid_bound!r}")
+    if int(psi_sample_size) != psi_sample_size or psi_sample_size < 0:
+        raise ValueError(f"psi_sample_size must be a non-negative integer, got {psi_sample_size!r}")
+
+
+def critic_policy_kwargs(policy_kwargs: dict[str, Any] | None, distributional: bool, sigma_min: float,
+                         sigma_max: float) -> dict[str, Any]:
+    """``policy_kwargs`` with the critic's settings that C-DSAC takes as its own arguments; a different
+    value already in ``policy_kwargs`` is an error naming both."""
+    policy_kwargs = dict(policy_kwargs or {})
+    for key, value in (("distributional", bool(distributional)), ("sigma_min", sigma_min), ("sigma_max", sigma_max)):
+        if key in policy_kwargs and policy_kwargs[key] != value:
+            raise ValueError(
+                f"Pass {key} to CDSAC, not in policy_kwargs: got {key}={value!r} and policy_kwargs[{key!r}]={policy_kwargs[key]!r}"
+            )
+        policy_kwargs[key] = value
+    return policy_kwargs
+
+
 class CDSAC(SAC):
     """
     Cramér-based Distributional Soft Actor-Critic (C-DSAC).
@@ -211,23 +239,9 @@ class CDSAC(SAC):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ):
-        if cramer not in CRAMER_MODES:
-            raise ValueError(f"Unknown cramer mode {cramer!r}; accepted: {', '.join(map(repr, CRAMER_MODES))}")
-        check_sigma_bounds(sigma_min, sigma_max)
-        if int(grid_points) != grid_points or grid_points < 2:
-            raise ValueError(f"grid_points must be an integer >= 2, got {grid_points!r}")
-        if not grid_bound > 0:
-            raise ValueError(f"grid_bound must be positive, got {grid_bound!r}")
-        if int(psi_sample_size) != psi_sample_size or psi_sample_size < 0:
-            raise ValueError(f"psi_sample_size must be a non-negative integer, got {psi_sample_size!r}")
+        check_cramer_arguments(cramer, sigma_min, sigma_max, grid_points, grid_bound, psi_sample_size)
         check_ent_coef(ent_coef)
-        policy_kwargs = dict(policy_kwargs or {})
-        for key, value in (("distributional", bool(distributional)), ("sigma_min", sigma_min), ("sigma_max", sigma_max)):
-            if key in policy_kwargs and policy_kwargs[key] != value:
-                raise ValueError(
-                    f"Pass {key} to CDSAC, not in policy_kwargs: got {key}={value!r} and policy_kwargs[{key!r}]={policy_kwargs[key]!r}"
-                )
-            policy_kwargs[key] = value
+        policy_kwargs = critic_policy_kwargs(policy_kwargs, distributional, sigma_min, sigma_max)
 
         super().__init__(
             policy,  # type: ignore[arg-type]
@@ -299,6 +313,14 @@ class CDSAC(SAC):
         onednn.use_onednn(self.policy, self.implementation == "onednn")
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        """SB3's ``SAC.train()`` (stable_baselines3/sac/sac.py) with C-DSAC's critic, Algorithm 3.1.
+
+        Every line not marked ``# C-DSAC:`` follows ``SAC.train()`` line by line. The marked lines are the
+        departures: the critics return a mean and a std, the target is a distribution
+        (:meth:`_target_distribution`, (3.5)), the critic loss the energy distance to it (:meth:`_critic_loss`,
+        (3.9)), σ and Ψ are recorded, a non-finite loss stops the run, and the actor's backward pass stops at
+        the actor. SAC's entropy-coefficient step is :meth:`_ent_coef_step`, its lines unchanged.
+        """
         # Switch to train mode (this affects batch norm / dropout)
         self.policy.set_training_mode(True)
         # Update optimizers learning rate
@@ -311,7 +333,7 @@ class CDSAC(SAC):
 
         ent_coef_losses, ent_coefs = [], []
         actor_losses, critic_losses = [], []
-        critic_stds, psi_abs = [], []
+        critic_stds, psi_abs = [], []  # C-DSAC: Ψ diagnostics
 
         for gradient_step in range(gradient_steps):
             # Sample replay buffer
@@ -327,82 +349,46 @@ class CDSAC(SAC):
             actions_pi, log_prob = self.actor.action_log_prob(replay_data.observations)
             log_prob = log_prob.reshape(-1, 1)
 
-            ent_coef_loss = None
-            if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
-                # Important: detach the variable from the graph
-                # so we don't change it with other losses
-                # see https://github.com/rail-berkeley/softlearning/issues/60
-                ent_coef = th.exp(self.log_ent_coef.detach())
-                assert isinstance(self.target_entropy, float)
-                ent_coef_loss = -(self.log_ent_coef * (log_prob + self.target_entropy).detach()).mean()
-                ent_coef_losses.append(ent_coef_loss.item())
-            else:
-                ent_coef = self.ent_coef_tensor
+            # C-DSAC: SAC's lines, unchanged, in a method of their own (keeps train() under 100 lines)
+            ent_coef = self._ent_coef_step(log_prob, ent_coef_losses, ent_coefs)
 
-            ent_coefs.append(ent_coef.item())
-
-            # Optimize entropy coefficient, also called
-            # entropy temperature or alpha in the paper
-            if ent_coef_loss is not None and self.ent_coef_optimizer is not None:
-                self.ent_coef_optimizer.zero_grad()
-                ent_coef_loss.backward()
-                self.ent_coef_optimizer.step()
-
-            with th.no_grad():
-                # Select action according to policy
-                next_actions, next_log_prob = self.actor.action_log_prob(replay_data.next_observations)
-                # Compute the next return distributions: batch x critics x (mean, std)
-                next_z = self.critic_target(replay_data.next_observations, next_actions)
-                # Clipped double-Q: the whole distribution of the critic target with the smaller mean
-                min_critic = next_z[:, :, :1].argmin(dim=1, keepdim=True)
-                next_z = next_z.gather(1, min_critic.expand(-1, -1, next_z.shape[2])).squeeze(1)
-                next_q_values, next_sigmas = next_z[:, :1], next_z[:, 1:]
-                # add entropy term
-                next_q_values = next_q_values - ent_coef * next_log_prob.reshape(-1, 1)
-                # td error + entropy term
-                target_q_values = replay_data.rewards + (1 - replay_data.dones) * discounts * next_q_values
-                # The target law is r + γZ̄ (3.5): its std scales by γ (γ^n for n-step replay), 0 at terminal states
-                target_sigmas = (1 - replay_data.dones) * discounts * next_sigmas
+            # C-DSAC: the target law r + γZ̄ (3.5), a mean and a std, where SAC has the target Q-values
+            target_q_values, target_sigmas = self._target_distribution(replay_data, ent_coef, discounts)
 
             # Get current Q-values estimates for each critic network
             # using action from the replay buffer
-            current_z = self.critic(replay_data.observations, replay_data.actions)
-            current_q_values = current_z[:, :, 0]
+            current_z = self.critic(replay_data.observations, replay_data.actions)  # C-DSAC: batch x critics x (mean, std)
+            current_q_values = current_z[:, :, 0]  # C-DSAC: the means
 
             # Compute critic loss
-            if self.distributional:
-                # Keeps ∂loss/∂Q, from which the gradient weights Ψ of Proposition 3.10 follow
-                current_q_values.retain_grad()
-                # Energy distance to the target (3.9), mean over batch and critics
-                critic_loss = self.cramer_loss(current_q_values, current_z[:, :, 1], target_q_values, target_sigmas).mean()
-            else:
-                critic_loss = 0.5 * sum(F.mse_loss(current_q, target_q_values) for current_q in current_q_values.split(1, dim=1))
+            # C-DSAC: the energy distance (3.9) to the target law, where SAC has the MSE to the target Q-values
+            critic_loss = self._critic_loss(current_z, current_q_values, target_q_values, target_sigmas)
             assert isinstance(critic_loss, th.Tensor)  # for type checker
             critic_losses.append(critic_loss.item())  # type: ignore[union-attr]
-            self._raise_if_diverged("critic", critic_losses[-1], gradient_step)
+            self._raise_if_diverged("critic", critic_losses[-1], gradient_step)  # C-DSAC: stop on a non-finite loss
 
             # Optimize the critic
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
 
-            if self.distributional:
+            if self.distributional:  # C-DSAC: σ and Ψ of the batch (Proposition 3.10)
                 critic_std, mean_abs_psi = self._record_psi(current_z, current_q_values, target_q_values, target_sigmas)
                 critic_stds.append(critic_std)
                 psi_abs.append(mean_abs_psi)
 
             # Compute actor loss
             # Alternative: actor_loss = th.mean(log_prob - qf1_pi)
-            # Min over all critic networks (of their means)
-            q_values_pi = self.critic(replay_data.observations, actions_pi)[:, :, 0]
+            # Min over all critic networks
+            q_values_pi = self.critic(replay_data.observations, actions_pi)[:, :, 0]  # C-DSAC: of their means
             min_qf_pi, _ = th.min(q_values_pi, dim=1, keepdim=True)
             actor_loss = (ent_coef * log_prob - min_qf_pi).mean()
             actor_losses.append(actor_loss.item())
-            self._raise_if_diverged("actor", actor_losses[-1], gradient_step)
+            self._raise_if_diverged("actor", actor_losses[-1], gradient_step)  # C-DSAC: stop on a non-finite loss
 
             # Optimize the actor
             self.actor.optimizer.zero_grad()
-            # Into the actor only: the critics' weight gradients would be computed and then discarded
+            # C-DSAC: into the actor only: the critics' weight gradients would be computed and then discarded
             actor_loss.backward(inputs=list(self.actor.parameters()))
             self.actor.optimizer.step()
 
@@ -420,9 +406,64 @@ class CDSAC(SAC):
         self.logger.record("train/critic_loss", np.mean(critic_losses))
         if len(ent_coef_losses) > 0:
             self.logger.record("train/ent_coef_loss", np.mean(ent_coef_losses))
-        if len(critic_stds) > 0:
+        if len(critic_stds) > 0:  # C-DSAC: Ψ diagnostics
             self.logger.record("train/critic_std", th.stack(critic_stds).mean().item())
             self.logger.record("train/psi_abs", th.stack(psi_abs).mean().item())
+
+    def _ent_coef_step(self, log_prob: th.Tensor, ent_coef_losses: list[float], ent_coefs: list[float]) -> th.Tensor:
+        """The entropy coefficient of this gradient step, after a step of its optimiser when it is learnt:
+        ``SAC.train()``'s lines, unchanged."""
+        ent_coef_loss = None
+        if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
+            # Important: detach the variable from the graph
+            # so we don't change it with other losses
+            # see https://github.com/rail-berkeley/softlearning/issues/60
+            ent_coef = th.exp(self.log_ent_coef.detach())
+            assert isinstance(self.target_entropy, float)
+            ent_coef_loss = -(self.log_ent_coef * (log_prob + self.target_entropy).detach()).mean()
+            ent_coef_losses.append(ent_coef_loss.item())
+        else:
+            ent_coef = self.ent_coef_tensor
+
+        ent_coefs.append(ent_coef.item())
+
+        # Optimize entropy coefficient, also called
+        # entropy temperature or alpha in the paper
+        if ent_coef_loss is not None and self.ent_coef_optimizer is not None:
+            self.ent_coef_optimizer.zero_grad()
+            ent_coef_loss.backward()
+            self.ent_coef_optimizer.step()
+        return ent_coef
+
+    @th.no_grad()
+    def _target_distribution(self, replay_data, ent_coef: th.Tensor, discounts) -> tuple[th.Tensor, th.Tensor]:
+        """Mean and std of the target law r + γZ̄ (3.5), each (batch, 1): ``SAC.train()``'s target block with
+        the departures marked."""
+        # Select action according to policy
+        next_actions, next_log_prob = self.actor.action_log_prob(replay_data.next_observations)
+        # C-DSAC: the next return distributions, batch x critics x (mean, std)
+        next_z = self.critic_target(replay_data.next_observations, next_actions)
+        # C-DSAC: clipped double-Q: the whole distribution of the critic target with the smaller mean
+        min_critic = next_z[:, :, :1].argmin(dim=1, keepdim=True)
+        next_z = next_z.gather(1, min_critic.expand(-1, -1, next_z.shape[2])).squeeze(1)
+        next_q_values, next_sigmas = next_z[:, :1], next_z[:, 1:]
+        # add entropy term
+        next_q_values = next_q_values - ent_coef * next_log_prob.reshape(-1, 1)
+        # td error + entropy term
+        target_q_values = replay_data.rewards + (1 - replay_data.dones) * discounts * next_q_values
+        # C-DSAC: the target law's std scales by γ (γ^n for n-step replay), 0 at terminal states
+        target_sigmas = (1 - replay_data.dones) * discounts * next_sigmas
+        return target_q_values, target_sigmas
+
+    def _critic_loss(self, current_z: th.Tensor, current_q_values: th.Tensor, target_q_values: th.Tensor,
+                     target_sigmas: th.Tensor) -> th.Tensor:
+        """The energy distance (3.9) to the target law, mean over batch and critics; with
+        ``distributional=False``, SAC's loss (0.5 x the sum of the critics' MSEs to the target mean)."""
+        if self.distributional:
+            # Keeps ∂loss/∂Q, from which the gradient weights Ψ of Proposition 3.10 follow
+            current_q_values.retain_grad()
+            return self.cramer_loss(current_q_values, current_z[:, :, 1], target_q_values, target_sigmas).mean()
+        return 0.5 * sum(F.mse_loss(current_q, target_q_values) for current_q in current_q_values.split(1, dim=1))
 
     def _raise_if_diverged(self, name: str, loss: float, gradient_step: int) -> None:
         # Checked before the optimiser step, so the parameters stay those of the last finite loss.
