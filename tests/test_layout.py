@@ -1,15 +1,18 @@
 """The layout rules (README and docs/development.md), read from the source: what may import what, no import circle, no
-function-level import that hides one, and modules of a readable length."""
+function-level import that hides one, modules and functions of a readable length, and every layer holding its own
+kind of code (chapter tasks in the chapters, data sets outside the environments)."""
 
 import ast
 from pathlib import Path
 
 from tests.conftest import ROOT
 
-PACKAGES = ("harness", "agents", "envs", "reproductions")
+PACKAGES = ("harness", "agents", "envs", "imagedata", "reproductions")
 MAX_LINES = 650  # "about 600": the longest module today is envs/panda/pick_place.py
 # who may not import whom, anywhere in a module (top level or inside a function)
-FORBIDDEN = {"envs": ("harness", "reproductions"), "agents": ("harness", "reproductions"), "harness": ("reproductions",)}
+# (the image data sets are read by the chapter tasks and the tests; they import nothing of the project)
+FORBIDDEN = {"envs": ("harness", "reproductions"), "agents": ("harness", "reproductions"), "harness": ("reproductions",),
+             "imagedata": ("harness", "reproductions", "agents", "envs")}
 
 
 def _modules() -> dict[str, Path]:
@@ -105,3 +108,57 @@ def test_the_peers_never_import_c_dsac():
                  if a.startswith(("agents.dsact", "agents.sql")) and b.startswith("agents.cdsac"))
     assert not bad, bad
     assert "agents.gaussian_critic" in TOP["agents.dsact.policies"]
+
+
+# ------------------------------------------------------------------------------------ the layers
+
+MAX_FUNCTION_LINES = 100  # in the library layers: a longer function is split into its steps
+LIBRARY_LAYERS = ("agents", "envs", "imagedata", "harness")
+
+
+def _functions(prefixes: tuple[str, ...]) -> dict[str, int]:
+    """``module:qualified.name`` -> lines (def to last line, docstring included) of every function."""
+    out = {}
+
+    def visit(module: str, node: ast.AST, scope: str) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                out[f"{module}:{scope}{child.name}"] = child.end_lineno - child.lineno + 1
+                visit(module, child, f"{scope}{child.name}.")
+            elif isinstance(child, ast.ClassDef):
+                visit(module, child, f"{scope}{child.name}.")
+
+    for name, path in MODULES.items():
+        if name.startswith(prefixes):
+            visit(name, ast.parse(path.read_text(), filename=str(path)), "")
+    return out
+
+
+def _task_entries(module: str) -> list[str]:
+    """The harness tasks a module defines: a top-level function of the one argument ``ctx`` (the harness's
+    TaskContext, see harness/task.py), or a ``<function>.params_class = ...`` assignment."""
+    tree = ast.parse(MODULES[module].read_text())
+    found = [n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
+             and [a.arg for a in n.args.posonlyargs + n.args.args] == ["ctx"]]
+    found += [t.value.id for n in tree.body if isinstance(n, ast.Assign) for t in n.targets
+              if isinstance(t, ast.Attribute) and t.attr == "params_class" and isinstance(t.value, ast.Name)]
+    return sorted(set(found))
+
+
+def test_no_function_in_the_library_layers_is_longer_than_100_lines():
+    lengths = _functions(tuple(f"{p}." for p in LIBRARY_LAYERS) + LIBRARY_LAYERS)
+    assert max(lengths.values()) > 50  # the check reads the functions
+    long = {f: n for f, n in lengths.items() if n > MAX_FUNCTION_LINES}
+    assert not long, f"functions over {MAX_FUNCTION_LINES} lines, to split into their steps: {long}"
+
+
+def test_chapter_tasks_live_in_their_chapters_not_in_agents_or_envs():
+    assert _task_entries("reproductions.ch6.task") == ["run"]  # the check finds a task where there is one
+    tasks = {m: found for m in MODULES if m.split(".")[0] in ("agents", "envs", "imagedata") and (found := _task_entries(m))}
+    assert not tasks, f"harness tasks (run(ctx)) in the algorithm or environment layers: {tasks}"
+
+
+def test_data_sets_are_not_environments():
+    in_envs = sorted(m for m in MODULES if m.startswith("envs.") and "datasets" in m.split("."))
+    assert not in_envs and not (ROOT / "envs" / "datasets").exists(), in_envs
+    assert "imagedata.binary" in MODULES
