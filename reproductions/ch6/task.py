@@ -1,8 +1,8 @@
 """One run of DDA (thesis Algorithm 6.1) or of a baseline on one binary problem: a harness task.
 
-``run(ctx)`` is the ``entry`` of the chapter 6 methods (``agents.ensembles.experiment:run``). It
+``run(ctx)`` is the ``entry`` of the chapter 6 methods (``reproductions.ch6.task:run``). It
 loads the binary problem named by the data set's config (``ctx.dataset``, see
-:func:`envs.datasets.load_binary_problem`), runs the method that ``ctx.params_obj`` (a
+:func:`imagedata.load_binary_problem`), runs the method that ``ctx.params_obj`` (a
 :class:`DDAJobParams`) describes with seed ``ctx.seed``, logs one row per iteration to ``curve.csv`` and
 returns the final metrics (recorded in ``summary.json``).
 
@@ -16,7 +16,7 @@ Methods (``DDAJobParams.method``):
   ``refine_on: all`` fits the refinement learners on all of T instead of the active set (the
   "all training data" comparison).
 * ``lpboost``: LPBoost (Demiriz, Bennett and Shawe-Taylor 2002) with the same learners and master
-  (:mod:`agents.ensembles.lpboost`): no generation phase, every new learner fitted on all of T
+  (:mod:`agents.ensembles.dda.lpboost`): no generation phase, every new learner fitted on all of T
   to maximise the u-weighted edge (the linear loss (6.18)), stopped by (6.13) or after
   ``refinement_iters`` learners. Rows and metrics as ``dda``.
 * ``bagging``: ``n_learners`` learners of the refinement configuration, each fitted with the
@@ -138,7 +138,7 @@ class DDAJobParams:
                         refine_on=self.refine_on, degenerate_action=self.degenerate_action,
                         max_refits=self.max_refits, linear_warmup_epochs=self.linear_warmup_epochs, seed=seed)
         if self.method == "lpboost":
-            from agents.ensembles.lpboost import lpboost_config
+            from agents.ensembles.dda import lpboost_config
 
             cfg = lpboost_config(cfg)
         return cfg
@@ -189,7 +189,7 @@ def errors(scores: np.ndarray, y: np.ndarray) -> int:
 
 def run(ctx) -> dict[str, Any]:
     """Harness entry: one method on one binary problem with one seed (see the module docstring)."""
-    from envs.datasets import load_binary_problem
+    from imagedata import load_binary_problem
 
     p: DDAJobParams = ctx.params_obj
     t0 = time.perf_counter()
@@ -211,8 +211,6 @@ def run(ctx) -> dict[str, Any]:
 
 
 run.params_class = DDAJobParams
-# the name reproductions/ch6 and the tests import; chapter 7's job parameters are lsb_experiment.LSBJobParams
-Params = DDAJobParams
 
 
 def _learner_stats(H_train, H_val, y_train, y_val) -> dict[str, Any]:

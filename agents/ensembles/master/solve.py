@@ -1,42 +1,6 @@
-"""LP master problem of LPBoost / DDA (thesis section 6.2.2, equations (6.5), (6.6), (6.9)).
-
-Given the outputs ``H[j, i] = h_i(x_j)`` of the current base learners on the training set and
-labels ``y_j`` in {-1, +1}, the master problem finds the soft-margin-optimal convex combination
-of the learners (6.5)
-
-    max_{alpha, xi, rho}  rho - lam * sum_j xi_j
-    s.t.  y_j sum_i alpha_i H[j, i] + xi_j >= rho,   alpha in simplex,  xi >= 0,
-
-and its LP dual (6.6)
-
-    min_{u, beta}  beta
-    s.t.  sum_j u_j y_j H[j, i] <= beta  for every learner i,   sum_j u_j = 1,   0 <= u_j <= lam,
-
-with ``lam = 1 / (nu |T|)``. Sign conventions used throughout: ``alpha >= 0`` is the dual of the
-learner rows of (6.6) and ``rho`` the dual of ``sum_j u_j = 1``; ``u >= 0`` is the dual of the
-margin rows of (6.5) and ``beta`` the dual of ``sum_i alpha_i = 1``. At the optimum
-``rho - lam * sum(xi) = beta`` (strong duality).
-
-Both problems are modelled with cvxpy; for the default HiGHS solve of (6.6) the same LP is also
-passed to highspy directly, which is faster (see ``solve_master(backend=...)``). HiGHS (dual
-simplex, the default) returns a vertex, so u is sparse with entries 0 or lam apart from at most
-``n_learners + 1`` fractional ones (section 6.2.3).
-Clarabel (interior point) returns a point near the analytic centre of the optimal face, whose u is
-dense: its multipliers of (6.5) give every point a small positive weight (on (6.6) cvxpy clips the
-iterate to the bounds, which turns part of them into exact zeros and the rest stay ~1e-9 lam).
-:func:`active_set` therefore uses a threshold relative to lam rather than ``u > 0``.
-
-Speed: the LP has one column of (6.6) per training point, but only points whose margin is at most
-rho can carry weight. :func:`solve_master` therefore solves the LP on a working set of the points
-with the smallest margins and adds every outside point whose reduced cost ``margin_j - rho`` is
-negative until there is none; the result is an exact optimum of the full LP (the omitted u_j sit
-at their lower bound 0 with non-negative reduced cost).
-
-Column generation (DDA, LPBoost) solves the master problem once per new learner on the same
-points. :class:`MasterProblem` keeps one HiGHS model for that sequence and re-solves it from the
-previous basis after each :meth:`MasterProblem.add_column`; :func:`solve_master` builds the LP
-from scratch every call (a cold solve).
-"""
+"""The cold solve of the master problem (6.5)/(6.6): :func:`solve_master` builds the LP from scratch on a
+working set of points and adds violators until it is optimal (the maths and the speed argument are in
+:mod:`agents.ensembles.master`'s docstring)."""
 
 from __future__ import annotations
 
@@ -44,8 +8,7 @@ import time
 
 import numpy as np
 
-from agents.ensembles.master_lp import (
-    DEFAULT_ACTIVE_TOL,
+from agents.ensembles.master.lp import (
     FORMULATIONS,
     HIGHS_ADD_TOL,
     HIGHS_OPTIONS,
@@ -53,7 +16,6 @@ from agents.ensembles.master_lp import (
     SOLVERS,
     MasterSolution,
     MasterSolveError,
-    active_set,
     check_inputs,
     initial_working_set,
     make_solution,
@@ -62,17 +24,8 @@ from agents.ensembles.master_lp import (
     solve_dual_lp,
     solve_primal_lp,
 )
-from agents.ensembles.master_warm import MasterProblem
 
-__all__ = [
-    "MasterProblem",
-    "MasterSolution",
-    "MasterSolveError",
-    "SOLVERS",
-    "solve_master",
-    "active_set",
-    "DEFAULT_ACTIVE_TOL",
-]
+__all__ = ["solve_master"]
 
 
 def solve_master(
@@ -122,22 +75,8 @@ def solve_master(
     """
     t_start = time.perf_counter()
     H, y, nu = check_inputs(H, y, nu)
-    key = str(solver).lower()
-    if key not in SOLVERS:
-        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
-    cvx_solver, default_form = SOLVERS[key]
-    form = default_form if formulation is None else formulation
-    if form not in FORMULATIONS:
-        raise ValueError(f"formulation must be one of {FORMULATIONS}; got {formulation!r}")
-    if backend not in ("auto", "cvxpy", "highspy"):
-        raise ValueError(f"backend must be 'auto', 'cvxpy' or 'highspy'; got {backend!r}")
-    if backend == "auto":
-        backend = "highspy" if (key, form) == ("highs", "dual") else "cvxpy"
-    if backend == "highspy" and (key != "highs" or form != "dual"):
-        raise ValueError(f"backend='highspy' solves (6.6) with HiGHS only; got solver={solver!r}, "
-                         f"formulation={form!r}")
-    if not working_set_factor >= 1.0:
-        raise ValueError(f"working_set_factor must be >= 1; got {working_set_factor!r}")
+    key, form, backend = _check_options(solver, formulation, backend, working_set_factor)
+    cvx_solver = SOLVERS[key][0]
 
     m, n = H.shape
     lam = 1.0 / (nu * m)
@@ -167,17 +106,53 @@ def solve_master(
                 )
         W = initial_working_set(A, a0, nu, working_set_factor)
 
-    n_rounds = 0
-    while True:
-        n_rounds += 1
+    def solve_on(W: np.ndarray) -> tuple:
         alpha, u_W, rho, beta, obj, status = lp(A[W], lam, cvx_solver, opts)
         if alpha is None:
             raise MasterSolveError(
                 f"{key} returned status {status!r} on the master problem "
                 f"({W.size} points x {n} learners, nu={nu})"
             )
+        return alpha, u_W, rho, beta, obj, status
+
+    (alpha, u_W, rho, beta, obj, status), W, n_rounds = _grow_working_set(solve_on, A, W, add_tol, max_rounds)
+    u = np.zeros(m)
+    u[W] = u_W
+    return make_solution(A, alpha, u, rho, beta, obj, lam, nu, solver=key, formulation=form, backend=backend,
+                     status=str(status), t_start=t_start, n_rounds=n_rounds, working_set_size=int(W.size))
+
+
+def _check_options(solver: str, formulation: str | None, backend: str, working_set_factor: float) -> tuple[str, str, str]:
+    """:func:`solve_master`'s choices checked and resolved: (solver key, formulation, backend)."""
+    key = str(solver).lower()
+    if key not in SOLVERS:
+        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
+    form = SOLVERS[key][1] if formulation is None else formulation
+    if form not in FORMULATIONS:
+        raise ValueError(f"formulation must be one of {FORMULATIONS}; got {formulation!r}")
+    if backend not in ("auto", "cvxpy", "highspy"):
+        raise ValueError(f"backend must be 'auto', 'cvxpy' or 'highspy'; got {backend!r}")
+    if backend == "auto":
+        backend = "highspy" if (key, form) == ("highs", "dual") else "cvxpy"
+    if backend == "highspy" and (key != "highs" or form != "dual"):
+        raise ValueError(f"backend='highspy' solves (6.6) with HiGHS only; got solver={solver!r}, "
+                         f"formulation={form!r}")
+    if not working_set_factor >= 1.0:
+        raise ValueError(f"working_set_factor must be >= 1; got {working_set_factor!r}")
+    return key, form, backend
+
+
+def _grow_working_set(solve_on, A: np.ndarray, W: np.ndarray, add_tol: float, max_rounds: int) -> tuple:
+    """Solve on the working set W, add every outside point of negative reduced cost, repeat until there is
+    none (all of T after ``max_rounds``). Returns (the last solve's result, the final W, the rounds)."""
+    m = A.shape[0]
+    n_rounds = 0
+    while True:
+        n_rounds += 1
+        solved = solve_on(W)
         if W.size == m:
             break
+        alpha, rho = solved[0], solved[2]
         outside = np.ones(m, dtype=bool)
         outside[W] = False
         violators = negative_reduced_cost_points(A, alpha, rho, outside, add_tol)
@@ -187,10 +162,4 @@ def solve_master(
             W = np.arange(m)
         else:
             W = np.union1d(W, violators)
-
-    u = np.zeros(m)
-    u[W] = u_W
-    return make_solution(A, alpha, u, rho, beta, obj, lam, nu, solver=key, formulation=form, backend=backend,
-                     status=str(status), t_start=t_start, n_rounds=n_rounds, working_set_size=int(W.size))
-
-
+    return solved, W, n_rounds
