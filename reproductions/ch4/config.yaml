@@ -748,3 +748,24 @@ experiments:
       smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: &quiet_std {net_arch: {pi: [64, 64], vf: [64, 64]}, activation_fn: tanh, log_std_init: [-3.0, -3.0, -3.0, -3.0, -3.0, -2.0, -1.0]}}}, normalize: {ppo_ik_t25: {norm_obs: true}}}
       medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 16384, eval_freq: 1024, checkpoint_freq: 2048,
                hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, normalize: {ppo_ik_t25: {norm_obs: true}}, estimated_steps_per_s: {ppo_ik_t25: 12}}
+  # H7, VecNormalize on a fixed start (found after why_quiet's runs, by short unrecorded probes on seed 0: with
+  # the quiet std and no VecNormalize the deterministic policy's last move came 10 cm closer to the cube in
+  # 6144 moves on either observation, with VecNormalize on the observations it did not move closer on either).
+  # Hypothesis: on the fixed start some observation entries barely vary (why_quiet's saved statistics: the
+  # resting cube's pose entries have a running std of about 3e-4), so VecNormalize scales the resting cube's
+  # physics jitter up to unit size and a nudge of the cube to the clip value (10): the policy's inputs are
+  # noise. Test: why_quiet's setting without VecNormalize, with the claim arm's budget (49152 moves; these
+  # quiet runs move at about 70 moves/s). Rules: (a) the training arms' rule, with the claim arm's whole run
+  # as its baseline; (b) "confirmed" if the return over the last 3 evaluations at or before 16384 moves,
+  # why_raw - why_quiet (same reward, unpaired, Welch 95 %), lies above 0, "ruled out" if below, else "not
+  # resolved".
+  why_raw:
+    kind: rl
+    description: "Issue 37 H7: why_quiet's setting (relative observation, staged reward, quiet exploration) without VecNormalize, 49152 moves"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
+      medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 49152, eval_freq: 1024, checkpoint_freq: 4096,
+               hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 60}}
