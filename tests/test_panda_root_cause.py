@@ -204,7 +204,7 @@ def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_read
     md = why_no_learning.section(ReportContext("ch4", "smoke", tmp_path, cfg, {}, tmp_path))
     assert "## Why no agent learns the task" in md
     assert "under the staged reward it holds on every start: **confirmed**" in md
-    assert md.count("**not run yet**") == 10  # seven training arms, the scripted-noise half of H2, H6 and its fix
+    assert md.count("**not run yet**") == 11  # eight training arms, the scripted-noise half of H2, H6 and its fix
     assert "`crash_tray_rim`" in md and "the order breaks" in md
 
 
@@ -372,6 +372,26 @@ def test_landscape_rule_pairs_episodes_across_blends():
     assert landscape_outcome(cur(+0.5), "staged").startswith("**ruled out**")
     assert landscape_outcome(cur(0.0), "staged").startswith("**not resolved**")
     assert landscape_outcome(pd.DataFrame(), None).startswith("**not run yet**")
+
+
+def test_normalize_rule_is_welch_on_the_last_returns():
+    from scipy import stats
+
+    from reproductions.ch4.why_no_learning import last_returns, normalize_outcome
+
+    cur = _arm_curve([[0] * 4] * 3, [[0] * 4] * 3)  # returns 10 * success + lift per evaluation, steps 512..2048
+    cur["eval_return_mean"] = [float(v) for v in range(len(cur))]
+    per_seed = last_returns(cur, budget=1536)  # the last 3 evaluations at or before 1536 moves: 512, 1024, 1536
+    want = [float(pd.to_numeric(r[pd.to_numeric(r["step"]) <= 1536]["eval_return_mean"]).tail(3).mean())
+            for _, r in cur.groupby("seed")]
+    assert per_seed == pytest.approx(want)
+    raw, normed = [-0.55, -0.60, -0.58], [-0.74, -0.72, -0.80]
+    out = normalize_outcome(raw, normed, 16384)
+    ci = stats.ttest_ind(raw, normed, equal_var=False).confidence_interval(0.95)
+    assert out.startswith("**confirmed**") and f"[{ci.low:+.2f}, {ci.high:+.2f}]" in out
+    assert normalize_outcome(normed, raw, 16384).startswith("**ruled out**")
+    assert normalize_outcome([-0.6, -0.8, -0.7], [-0.7, -0.6, -0.8], 16384).startswith("**not resolved** (return")
+    assert normalize_outcome(raw[:2], normed, 16384).startswith("**not resolved** (2 and 3 of")
 
 
 def test_noise_dims_rule():

@@ -19,7 +19,7 @@ import pandas as pd
 
 from harness.aggregate import load_curves, load_records
 from harness.report import ReportContext, md_table
-from harness.verdicts import MIN_RUNS, t_interval
+from harness.verdicts import MIN_RUNS, t_interval, welch_interval
 from reproductions.ch4 import common
 
 BASELINE = "ppo_ik"  # the claim arm: ppo_ik_t25 on the fixed start, transport over the wall, 49152 moves
@@ -32,6 +32,7 @@ ARMS = [
     ("why_combined", "H1+H2+H3", "all three faithful changes together"),
     ("why_budget", "H5 (b)", "H1+H2+H3 with four times the moves"),
     ("why_quiet", "H6 (b)", "why_budget's setting with quiet exploration: std 0.05 on position, roll and pitch"),
+    ("why_raw", "H7 (a)", "why_quiet's setting without VecNormalize, the claim arm's budget"),
 ]
 #: every experiment of the section (smoke and medium profiles only, on seeds no reported run uses)
 EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order", "why_landscape")
@@ -215,6 +216,30 @@ def reward_section(ctx: ReportContext) -> tuple[str, list[str]]:
     if broken:
         lines += ["; ".join(broken) + ".", ""]
     return outcome, lines
+
+
+def last_returns(cur: pd.DataFrame, budget: int) -> list[float]:
+    """Per seed: the mean evaluation return over the last :data:`common.WINDOW` evaluations at or before
+    ``budget`` moves."""
+    if cur.empty:
+        return []
+    cur = cur[pd.to_numeric(cur["step"]) <= budget]
+    return [float(pd.to_numeric(run.tail(common.WINDOW)["eval_return_mean"]).mean()) for _, run in cur.groupby("seed")]
+
+
+def normalize_outcome(raw: list[float], normed: list[float], budget: int) -> str:
+    """H7 (b)'s rule (config.yaml, before the run): the return over the last evaluations at or before
+    ``budget`` moves, without minus with VecNormalize, unpaired, Welch's 95 % interval."""
+    if len(raw) < MIN_RUNS or len(normed) < MIN_RUNS:
+        return f"**not resolved** ({len(raw)} and {len(normed)} of {MIN_RUNS} runs)"
+    lo, hi = welch_interval(raw, normed)
+    txt = (f"return at ≤ {budget:,} moves without − with VecNormalize {np.mean(raw) - np.mean(normed):+.2f}, 95 % CI "
+           + ("none: no spread" if lo != lo else f"[{lo:+.2f}, {hi:+.2f}]") + f", n = {len(raw)}/{len(normed)}")
+    if lo == lo and lo > 0:
+        return f"**confirmed** ({txt})"
+    if lo == lo and hi < 0:
+        return f"**ruled out** ({txt})"
+    return f"**not resolved** ({txt})"
 
 
 def landscape_step(cur: pd.DataFrame, env: str | None, algorithm: str) -> tuple[float, float, str] | None:
@@ -411,6 +436,17 @@ def section(ctx: ReportContext) -> str:
          "0.135 on yaw, 0.37 on the gripper) on the same path, with the rule read the other way round (**the fix "
          f"removes the push** if that interval lies above 0, **it does not** if below): {land_outcome}. (b) `why_quiet`, `why_budget`'s setting with quiet "
          f"exploration, by the training-arm rule: {out('why_quiet')}."),
+        ("H7, VecNormalize on a fixed start.", "Found after H6 (b)'s runs, by short unrecorded probes on seed 0 "
+         "(with the quiet std the policy's last move came closer to the cube without VecNormalize on either "
+         "observation, not with it): on the fixed start the resting cube's pose entries barely vary (a running std "
+         "of about 3e-4 in `why_quiet`'s saved statistics), so VecNormalize scales the cube's physics jitter up to "
+         "unit size and a nudge of the cube to its clip value: the policy's inputs are noise.",
+         f"(a) `why_raw`, `why_quiet`'s setting without VecNormalize and with {budgets['why_raw']:,} moves, by the "
+         f"training-arm rule: {out('why_raw')}. (b) the return over the last 3 evaluations at or before "
+         f"{budgets['why_quiet']:,} moves, `why_raw` − `why_quiet` (same reward; unpaired, Welch's 95 % interval): "
+         "**confirmed** if the interval lies above 0, **ruled out** if below, else **not resolved**: "
+         + normalize_outcome(last_returns(_curves(ctx, "why_raw"), budgets["why_quiet"]),
+                             last_returns(_curves(ctx, "why_quiet"), budgets["why_quiet"]), budgets["why_quiet"]) + "."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
