@@ -406,3 +406,29 @@ def test_noise_dims_rule():
     wide = pd.DataFrame(rows("a", 0.1, 0.9, 1.0) + rows("b", 0.3, 0.5, 0.8))
     assert noise_dims_outcome(wide, {})[0] == "**ruled out**"
     assert noise_dims_outcome(pd.DataFrame(rows("a", 0.1, 0.9, 1.0)), {})[0].startswith("**not resolved**")
+
+
+def test_figures_follow_the_staged_reading_where_its_claim_arms_have_records(tmp_path, monkeypatch):
+    import copy
+    import json
+    import shutil
+
+    from harness.config import load_chapter
+    from harness.report import ReportContext
+    from reproductions.ch4 import common
+    from tests.conftest import ROOT
+
+    cfg = copy.deepcopy(load_chapter("ch4"))
+    ctx = ReportContext("ch4", "medium", tmp_path, cfg, {}, tmp_path / "out")
+    assert common.reading(ctx) == "shaped" and common.figure_pairs(ctx) == common.FIGURE_PAIRS
+    src = next(d for d in sorted((ROOT / "results" / "medium" / "ch4" / "ppo_ik").iterdir()) if (d / "summary.json").exists())
+    dst = tmp_path / "medium" / "ch4" / "ppo_ik_staged" / src.name
+    shutil.copytree(src, dst, ignore=shutil.ignore_patterns("*.zip", "*.pkl", "checkpoint"))
+    for name in ("job.json", "summary.json"):
+        (dst / name).write_text(json.dumps({**json.loads((dst / name).read_text()), "experiment": "ppo_ik_staged"}))
+    assert common.reading(ctx) == "shaped"  # a record of an experiment the config does not define is not a reading
+    cfg["experiments"]["ppo_ik_staged"] = copy.deepcopy(cfg["experiments"]["ppo_ik"])
+    # the harness reads only the current jobs' folders of the chapter's real config, which lacks this experiment
+    monkeypatch.setattr("harness.aggregate.current_job_folders", lambda profile, chapter: None)
+    assert common.reading(ctx) == "staged"
+    assert common.figure_pairs(ctx) == common.STAGED_PAIRS and common.reward_pair(ctx) == ("reward_naive", "ppo_ik_staged")

@@ -46,6 +46,38 @@ SOLVED = 0.5  # success rate that counts as solving the task
 FIGURE_PAIRS = {"Fig 4.3": ("ppo_joint", "ppo_ik"), "Fig 4.4": ("td3_joint", "td3_ik")}
 # The termination comparison: (naive-reward experiment, shaped-reward experiment), both PPO-IK.
 REWARD_PAIR = ("reward_naive", "ppo_ik")
+# The claim arms of issue 37's reading (the staged reward, the relative observation and quiet exploration, the
+# fixes the root-cause section confirmed), medium profile only; where a profile has records of them, Figures
+# 4.3/4.4, the smoothness and the terminations' shaped side are drawn from them, else from FIGURE_PAIRS.
+STAGED_PAIRS = {"Fig 4.3": ("ppo_joint_staged", "ppo_ik_staged"), "Fig 4.4": ("td3_joint_staged", "td3_ik_staged")}
+READINGS = {"staged": STAGED_PAIRS, "shaped": FIGURE_PAIRS}
+READING_TEXT = {
+    "staged": "the staged reward, the relative observation and quiet exploration (the fixes of \"Why no agent learns "
+              "the task\"; the claim arms' first reading, the shaped reward, is that section's baseline)",
+    "shaped": "the shaped reward of Section 4.4 with the search's weights",
+}
+
+
+def reading(ctx: ReportContext) -> str:
+    """The reading the figures of this profile are drawn on: ``"staged"`` where the profile defines its claim
+    arms and some of them have complete records, else ``"shaped"``."""
+    defined = [e for pair in STAGED_PAIRS.values() for e in pair if e in ctx.cfg["experiments"]
+               and ctx.profile in (ctx.cfg["experiments"][e].get("profiles") or {})]
+    if defined:
+        cur = load_curves(ctx.results_root, ctx.profile, ctx.chapter, complete_only=True)
+        if not cur.empty and cur["experiment"].isin(defined).any():
+            return "staged"
+    return "shaped"
+
+
+def figure_pairs(ctx: ReportContext) -> dict[str, tuple[str, str]]:
+    """Figures 4.3/4.4's (joint, RL-IK) experiments on this profile's :func:`reading`."""
+    return READINGS[reading(ctx)]
+
+
+def reward_pair(ctx: ReportContext) -> tuple[str, str]:
+    """The terminations' (naive-reward, other-reward PPO-IK) experiments on this profile's :func:`reading`."""
+    return REWARD_PAIR[0], figure_pairs(ctx)["Fig 4.3"][1]
 
 # Ways an episode ends early without success: a crash, a move that times out (both cost the collision
 # penalty), or a cube knocked off the table (costs nothing extra). Only the crash is the thesis's
@@ -134,7 +166,8 @@ def experiment_label(ctx: ReportContext, experiment: str) -> str:
     return name + (" (naive reward)" if reward == "naive" else "")
 
 
-COLORS = {"ppo_joint": "#8c564b", "ppo_ik": "#ff7f0e", "td3_joint": "#9467bd", "td3_ik": "#2ca02c", "reward_naive": "#d62728"}
+COLORS = {"ppo_joint": "#8c564b", "ppo_ik": "#ff7f0e", "td3_joint": "#9467bd", "td3_ik": "#2ca02c", "reward_naive": "#d62728",
+          "ppo_joint_staged": "#8c564b", "ppo_ik_staged": "#ff7f0e", "td3_joint_staged": "#9467bd", "td3_ik_staged": "#2ca02c"}
 
 
 def color(experiment: str) -> str:

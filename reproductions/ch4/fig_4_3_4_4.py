@@ -109,7 +109,7 @@ def _draw(ax, cur, experiments, labels, x, metric, ylabel, T=None) -> bool:
 
 
 def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFrame) -> Artefact:
-    joint_exp, ik_exp = common.FIGURE_PAIRS[fid]
+    joint_exp, ik_exp = common.figure_pairs(ctx)[fid]
     exps = [joint_exp, ik_exp]
     labels = {e: common.experiment_label(ctx, e) for e in exps}
     budget = common.budget_of(recs, exps)
@@ -130,7 +130,7 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
     if fid == "Fig 4.3":
         verdicts = common.verdict_faster(cmp, profile=ctx.profile, quote=quote)
     else:  # Figure 4.3's arms are the positive control of "neither TD3 variant solves the task"
-        pj, pi = common.FIGURE_PAIRS["Fig 4.3"]
+        pj, pi = common.figure_pairs(ctx)["Fig 4.3"]
         ppo = common.compare_wallclock(cur, pj, pi, (common.experiment_label(ctx, pj), common.experiment_label(ctx, pi)))
         controls = {ppo["labels"][1]: ppo["eval_is_success"]["ik"], ppo["labels"][0]: ppo["eval_is_success"]["joint"]}
         verdicts = common.verdict_td3(cmp, profile=ctx.profile, quote=quote, controls=controls)
@@ -161,7 +161,8 @@ def build_one(ctx: ReportContext, fid: str, cur: pd.DataFrame, recs: pd.DataFram
         files.append(table)
     incomplete = common.unfinished(recs, exps)
     status = "generated" if len(present) == 2 and not incomplete else "partial"
-    md = [f"Deterministic evaluation every `eval_freq` steps ({ctx.profile} profile). Left: against wall-clock time "
+    md = [f"Reading: {common.READING_TEXT[common.reading(ctx)]}.", "",
+          f"Deterministic evaluation every `eval_freq` steps ({ctx.profile} profile). Left: against wall-clock time "
           "(training and evaluation, one core per run beside another job, on the machines listed below); right: against env steps. "
           f"Values at the common horizon T = {common.fmt(T, 3)} h are the mean of each run's last {common.WINDOW} evaluations "
           f"up to T; a success rate of {common.SOLVED} counts as solving the task.", ""]
@@ -193,4 +194,4 @@ def build(ctx: ReportContext) -> list[Artefact]:
     plotting.style()
     cur = common.curves(ctx)
     recs = common.records(ctx)
-    return [build_one(ctx, fid, cur, recs) for fid in common.FIGURE_PAIRS]
+    return [build_one(ctx, fid, cur, recs) for fid in common.figure_pairs(ctx)]

@@ -50,7 +50,7 @@ def build(ctx: ReportContext) -> Artefact:
     plotting.style()
     cur = common.curves(ctx)
     recs = common.records(ctx)
-    pairs = list(common.FIGURE_PAIRS.values())
+    pairs = list(common.figure_pairs(ctx).values())
     exps = [e for p in pairs for e in p]
     budget = common.budget_of(recs, exps)
     ref = ctx.reference.get(ID) or {}

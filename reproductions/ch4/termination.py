@@ -48,7 +48,7 @@ def tables(cur: pd.DataFrame, experiments: list[str]) -> list[dict]:
 
 def build(ctx: ReportContext) -> Artefact:
     plotting.style()
-    naive_exp, shaped_exp = common.REWARD_PAIR
+    naive_exp, shaped_exp = common.reward_pair(ctx)
     exps = [naive_exp, shaped_exp]
     cur = common.curves(ctx)
     recs = common.records(ctx)
