@@ -196,6 +196,10 @@ def test_profiles_are_sized_and_estimated():
             assert set(exp["profiles"]) == {"smoke", "medium"}, name
             assert min(j.seed for j in resolve_jobs(cfg, name, "medium")) >= 200, name
             continue
+        if name in {e for pair in C.STAGED_PAIRS.values() for e in pair}:  # the staged reading's claim arms: the
+            assert set(exp["profiles"]) == {"smoke", "medium"}, name  # claim profile, and smoke for the pipeline
+            assert len(resolve_jobs(cfg, name, "medium")) >= 3, name
+            continue
         if name.startswith("search_"):  # a search has smoke and medium profiles only (seed 100, never reported)
             assert set(exp["profiles"]) == {"smoke", "medium"}, name
             assert {j.seed for p in exp["profiles"] for j in resolve_jobs(cfg, name, p)} == {100}, name

@@ -769,3 +769,54 @@ experiments:
       smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
       medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 49152, eval_freq: 1024, checkpoint_freq: 4096,
                hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 60}}
+
+  # ---------------------------------------------------------------------------------------------------
+  # The claim arms on issue 37's reading (medium only): the faithful fixes the root-cause section found, for
+  # every variant alike, each variant otherwise with its search's best setting as the first claim arms above:
+  # the staged reward (H3: crashes keep no progress, the stages ordered), the relative observation (H1: no
+  # branch cut, relative vectors, a grasp flag), no VecNormalize (H7: on the fixed start it turns the resting
+  # cube's jitter into input noise), and on the IK env quiet exploration (H6/H2: std 0.05 on position, roll
+  # and pitch, 0.135 on yaw, 0.37 on the gripper; the first arms' 0.36 on every dimension crashes 83 % of
+  # the zero action's episodes). The joint-control arms keep their searches' exploration (joint-space noise,
+  # for which no per-dimension reading was tested). Budgets as the first arms', PPO at least PPO-IK's
+  # wall-clock time. The report's figures follow this reading once its records exist (common.reading).
+  ppo_ik_staged:
+    kind: rl
+    description: "PPO-IK claim arm on issue 37's reading: ppo_ik_t25, staged reward, relative observation, quiet exploration, no VecNormalize (Fig 4.3, smoothness, terminations)"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-v0]
+    thesis_ids: ["Fig 4.3", "Smoothness", "Terminations"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
+      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 49152, eval_freq: 3072, checkpoint_freq: 6144,
+               hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 40}}
+  ppo_joint_staged:
+    kind: rl
+    description: "PPO claim arm on issue 37's reading: ppo_joint_t27, staged reward, relative observation, no VecNormalize (Fig 4.3, smoothness)"
+    algorithms: [ppo_joint_t27]
+    envs: [PandaPickPlaceWall-staged-fixed-relative-v0]
+    thesis_ids: ["Fig 4.3", "Smoothness"]
+    profiles:
+      smoke: {<<: *smoke_joint, algorithms: [ppo_joint_t27], hyperparams: {ppo_joint_t27: {n_steps: 128, batch_size: 64, n_epochs: 2}}, normalize: {ppo_joint_t27: {norm_obs: false}}}
+      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 1044480, eval_freq: 65280, checkpoint_freq: 130560,
+               normalize: {ppo_joint_t27: {norm_obs: false}}, estimated_steps_per_s: {ppo_joint_t27: 270}}
+  td3_ik_staged:
+    kind: rl
+    description: "TD3-IK claim arm on issue 37's reading: td3_ik_t01, staged reward, relative observation, quiet exploration noise (Fig 4.4, smoothness)"
+    algorithms: [td3_ik_t01]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-v0]
+    thesis_ids: ["Fig 4.4", "Smoothness"]
+    profiles:
+      smoke: {<<: *smoke_ik, algorithms: [td3_ik_t01], hyperparams: {td3_ik_t01: {learning_starts: 8, batch_size: 8, action_noise: &quiet_noise {type: normal, sigma: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37]}}}}
+      medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, total_timesteps: 32000, eval_freq: 2000, checkpoint_freq: 4000,
+               hyperparams: {td3_ik_t01: {action_noise: *quiet_noise}}, estimated_steps_per_s: {td3_ik_t01: 12}}
+  td3_joint_staged:
+    kind: rl
+    description: "TD3 claim arm on issue 37's reading: td3_joint_t17, staged reward, relative observation, no VecNormalize (Fig 4.4, smoothness)"
+    algorithms: [td3_joint_t17]
+    envs: [PandaPickPlaceWall-staged-fixed-relative-v0]
+    thesis_ids: ["Fig 4.4", "Smoothness"]
+    profiles:
+      smoke: {<<: *smoke_joint, algorithms: [td3_joint_t17], hyperparams: {td3_joint_t17: {learning_starts: 128, batch_size: 32}}, normalize: {td3_joint_t17: {norm_obs: false}}}
+      medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, total_timesteps: 140000, eval_freq: 8750, checkpoint_freq: 35000,
+               normalize: {td3_joint_t17: {norm_obs: false}}, estimated_steps_per_s: {td3_joint_t17: 36}}
