@@ -788,7 +788,9 @@ experiments:
     thesis_ids: ["Fig 4.3", "Smoothness", "Terminations"]
     profiles:
       smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
-      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 49152, eval_freq: 3072, checkpoint_freq: 6144,
+      # about an hour a run, as the first arms: quiet moves are faster (why_raw ran 49152 moves in 20 min beside
+      # two other jobs, reaching the grip at about 23k moves and the lift at about 44k), so 147456 moves
+      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 147456, eval_freq: 9216, checkpoint_freq: 18432,
                hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 40}}
   ppo_joint_staged:
     kind: rl
@@ -808,8 +810,10 @@ experiments:
     thesis_ids: ["Fig 4.4", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [td3_ik_t01], hyperparams: {td3_ik_t01: {learning_starts: 8, batch_size: 8, action_noise: &quiet_noise {type: normal, sigma: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37]}}}}
-      medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, total_timesteps: 32000, eval_freq: 2000, checkpoint_freq: 4000,
-               hyperparams: {td3_ik_t01: {action_noise: *quiet_noise}}, estimated_steps_per_s: {td3_ik_t01: 12}}
+      # about an hour a run: the first arm's 32000 moves took 32-33 min, its moves mostly the IK env's physics,
+      # which quiet targets shorten; 64000 moves (a first estimate of its rate, to be replaced by a measured one)
+      medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, total_timesteps: 64000, eval_freq: 4000, checkpoint_freq: 8000,
+               hyperparams: {td3_ik_t01: {action_noise: *quiet_noise}}, estimated_steps_per_s: {td3_ik_t01: 18}}
   td3_joint_staged:
     kind: rl
     description: "TD3 claim arm on issue 37's reading: td3_joint_t17, staged reward, relative observation, no VecNormalize (Fig 4.4, smoothness)"
