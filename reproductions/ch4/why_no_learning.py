@@ -113,6 +113,21 @@ def late_slopes(cur: pd.DataFrame) -> list[float]:
     return out
 
 
+def _ci(lo: float, hi: float, none: str = "none: no spread") -> str:
+    """``[lo, hi]`` of a 95 % interval for the text, or ``none`` where there is no interval (NaN)."""
+    return none if lo != lo else f"[{lo:+.2f}, {hi:+.2f}]"
+
+
+def _by_interval(lo: float, hi: float, txt: str, above: str, below: str, below_at: float = 0.0) -> str:
+    """A rule's outcome from its interval: ``above`` where it lies above 0, ``below`` where it lies below
+    ``below_at``, else "not resolved" (also without an interval), with ``txt`` in brackets."""
+    if lo > 0:
+        return f"**{above}** ({txt})"
+    if hi < below_at:
+        return f"**{below}** ({txt})"
+    return f"**not resolved** ({txt})"
+
+
 def rising_outcome(slopes: list[float]) -> str:
     """H5 (a)'s rule (config.yaml, before the analysis): the one-arm Student-t 95 % interval of the mean
     late slope above 0: "still rising"; below :data:`FLAT_SLOPE`: "flat or falling"; else "not resolved"."""
@@ -120,12 +135,8 @@ def rising_outcome(slopes: list[float]) -> str:
         return f"**not resolved** ({len(slopes)} of {MIN_RUNS} runs)"
     lo, hi = t_interval(slopes)
     ci = (f"mean slope {np.mean(slopes):+.2f} return per {SLOPE_PER:,} moves, 95 % CI "
-          + ("none: identical runs" if lo != lo else f"[{lo:+.2f}, {hi:+.2f}]") + f", n = {len(slopes)}")
-    if lo > 0:
-        return f"**still rising** ({ci})"
-    if hi < FLAT_SLOPE:
-        return f"**flat or falling** ({ci})"
-    return f"**not resolved** ({ci})"
+          f"{_ci(lo, hi, 'none: identical runs')}, n = {len(slopes)}")
+    return _by_interval(lo, hi, ci, "still rising", "flat or falling", below_at=FLAT_SLOPE)
 
 
 def training_outcome(arm: dict | None, base_lift: float) -> str:
@@ -234,12 +245,8 @@ def normalize_outcome(raw: list[float], normed: list[float], budget: int) -> str
         return f"**not resolved** ({len(raw)} and {len(normed)} of {MIN_RUNS} runs)"
     lo, hi = welch_interval(raw, normed)
     txt = (f"return at ≤ {budget:,} moves without − with VecNormalize {np.mean(raw) - np.mean(normed):+.2f}, 95 % CI "
-           + ("none: no spread" if lo != lo else f"[{lo:+.2f}, {hi:+.2f}]") + f", n = {len(raw)}/{len(normed)}")
-    if lo == lo and lo > 0:
-        return f"**confirmed** ({txt})"
-    if lo == lo and hi < 0:
-        return f"**ruled out** ({txt})"
-    return f"**not resolved** ({txt})"
+           f"{_ci(lo, hi)}, n = {len(raw)}/{len(normed)}")
+    return _by_interval(lo, hi, txt, "confirmed", "ruled out")
 
 
 def landscape_step(cur: pd.DataFrame, env: str | None, algorithm: str) -> tuple[float, float, str] | None:
@@ -254,8 +261,7 @@ def landscape_step(cur: pd.DataFrame, env: str | None, algorithm: str) -> tuple[
         return None
     d = (by[hi_b] - by[lo_b]).dropna()
     lo, hi = t_interval(d.to_numpy())
-    txt = (f"return at blend {hi_b:g} − blend {lo_b:g} {d.mean():+.2f}, 95 % CI "
-           + ("none: no spread" if lo != lo else f"[{lo:+.2f}, {hi:+.2f}]") + f", n = {len(d)} episodes paired")
+    txt = f"return at blend {hi_b:g} − blend {lo_b:g} {d.mean():+.2f}, 95 % CI {_ci(lo, hi)}, n = {len(d)} episodes paired"
     return lo, hi, txt
 
 
@@ -271,11 +277,7 @@ def landscape_outcome(cur: pd.DataFrame, staged_env: str | None, algorithm: str 
         return "**not resolved** (the blends of the rule are missing)" if (cur["algorithm"] == algorithm).any() else \
             "**not run yet** (no complete records in this profile)"
     lo, hi, txt = step
-    if lo == lo and hi < 0:
-        return f"**{words[0]}** ({txt})"
-    if lo == lo and lo > 0:
-        return f"**{words[1]}** ({txt})"
-    return f"**not resolved** ({txt})"
+    return _by_interval(lo, hi, txt, above=words[1], below=words[0])
 
 
 def landscape_lines(ctx: ReportContext, cur: pd.DataFrame) -> tuple[str, list[str]]:
