@@ -272,6 +272,31 @@ def one_sample(values: Mapping[int, float] | Sequence[float], name: str, referen
                   _no_interval(v))
 
 
+RHO_CLIP = 0.95  # |ρ| a run's correlation is clipped to before Fisher's z (an exact ±1 has z = ±∞)
+
+
+def mean_correlation(rhos: Mapping[int, float] | Sequence[float], name: str, digits: int = 2) -> Effect:
+    """The runs' typical correlation with its 95 % interval, drawn in Fisher's z: the Student-t interval of the
+    mean of z = atanh(ρ) over the runs, mapped back with tanh, so that estimate and bounds stay in (−1, +1).
+    The estimate is tanh(mean z), not the mean of ρ; 0 lies in the interval exactly when it lies in the z
+    interval, so a directional rule on this effect is a t-test of the z values.
+
+    Why not the t-interval of the mean ρ: a run's ρ over few iterations is bounded, discrete and skewed
+    near ±1, and by simulation (``tests/test_verdicts.py``; 3 or 5 runs of 4 to 30 iterations) that interval
+    calls a non-correlation "supported" in up to 3.3 % of cases a side (2.5 % promised) and covers the mean in
+    as few as 90 %. Fisher's z keeps both. Each run's |ρ| is clipped to :data:`RHO_CLIP` first (few iterations
+    often give an exact ±1): 0.95 kept both rates over the simulated grid, where 0.9 and 0.999 let the
+    coverage drop to 93 %."""
+    r = _values(rhos)
+    if np.any(np.abs(r) > 1.0 + 1e-12):
+        raise ValueError(f"a correlation lies in [-1, 1]; got {r[np.abs(r) > 1.0 + 1e-12].tolist()}")
+    z = np.arctanh(np.clip(r, -RHO_CLIP, RHO_CLIP))
+    low, high = t_interval(z)
+    est = float(np.tanh(z.mean())) if z.size else float("nan")
+    return Effect(name, est, float(np.tanh(low)), float(np.tanh(high)), int(z.size), None, False, digits,
+                  _no_interval(z))
+
+
 # ---------------------------------------------------------------------------------- rules
 
 

@@ -111,3 +111,22 @@ def testdiversity_trend_note_reports_how_diversity_follows_the_iteration():
     falling = rising.assign(diversity_train=rising["diversity_train"].to_numpy()[::-1])
     assert "NL -1.00" in diversity_trend_note(falling)
     assert diversity_trend_note(rising.iloc[0:0]) == ""
+
+
+def _iterations(per_run):
+    """Refinement curves: per run a list of (diversity, validation error) pairs, one per iteration."""
+    return pd.DataFrame([{"run": r, "variant": "NL", "iteration": i, "diversity_train": d, "misclassified_val": e}
+                         for r, pairs in enumerate(per_run) for i, (d, e) in enumerate(pairs)])
+
+
+def test_diversity_rising_as_error_falls_is_judged_on_a_correlation_scale():
+    falling = [[(1, 30), (2, 28), (3, 29), (4, 25), (5, 24)], [(1, 31), (2, 29), (4, 26), (3, 27), (5, 25)],
+               [(2, 30), (1, 31), (3, 28), (4, 27), (5, 27.5)]]  # ρ −0.9, −1, −0.9
+    v = verdicts.diversity_grows_as_error_falls(_iterations(falling), **Q)
+    (e,) = v.effects
+    assert v.label == "supported" and -1 <= e.low <= e.high < 0
+    mixed = [[(1, 30), (2, 28), (3, 27), (4, 25)], [(1, 25), (2, 27), (3, 28), (4, 30)],
+             [(1, 30), (2, 31), (3, 28), (4, 29)]]
+    v = verdicts.diversity_grows_as_error_falls(_iterations(mixed), **Q)
+    (e,) = v.effects
+    assert v.label == "not resolved" and -1 <= e.low < 0 < e.high <= 1  # the plain t-interval left [-1, 1]

@@ -211,3 +211,63 @@ def test_combine_states_each_note_once():
              V.Verdict(V.NOT_RESOLVED, "c", note="other", profile="medium")]
     v = V.combine(parts, "both", profile="medium", note="at T = 1 h")
     assert v.note == "at T = 1 h; fewer than 3 runs an arm; other"
+
+
+def test_a_mean_correlation_stays_a_correlation_and_matches_scipy_in_fishers_z():
+    """Three runs of ρ −0.9, +0.8, +0.5 gave the plain t-interval [−1.76, +1.33]; in Fisher's z the interval
+    is scipy's t-interval of atanh(ρ) mapped back, inside (−1, +1)."""
+    from scipy import stats
+
+    rhos = [-0.9, 0.8, 0.5]
+    e = V.mean_correlation(rhos, "ρ")
+    ref = stats.ttest_1samp(np.arctanh(np.clip(rhos, -V.RHO_CLIP, V.RHO_CLIP)), 0.0).confidence_interval(0.95)
+    assert (e.low, e.high) == pytest.approx((np.tanh(ref.low), np.tanh(ref.high)), rel=1e-9)
+    assert -1 < e.low < e.estimate < e.high < 1
+    plain = V.one_sample(rhos, "ρ")
+    assert plain.low < -1 and plain.high > 1  # what the plain interval did
+    e = V.mean_correlation([-1.0, -0.9, -0.8, -0.85], "ρ")  # an exact ±1 is clipped, not infinite
+    assert -1 < e.low < e.high < 0 and V.directional(e, -1, profile="quick").label == V.SUPPORTED
+    with pytest.raises(ValueError, match="1.2"):
+        V.mean_correlation([0.5, 1.2, 0.1], "ρ")
+
+
+def _spearman_runs(rng, shape, m, rho):
+    """Spearman ρ of m iterations each, an array of ``shape``, from a bivariate normal with correlation ``rho``
+    (continuous data: no ties, so ρ is the Pearson correlation of the ranks)."""
+    x = rng.normal(size=(*shape, m))
+    y = rho * x + np.sqrt(1.0 - rho ** 2) * rng.normal(size=(*shape, m))
+    rx, ry = (a.argsort(-1).argsort(-1) - (m - 1) / 2.0 for a in (x, y))
+    return (rx * ry).sum(-1) / (rx * rx).sum(-1)
+
+
+@pytest.mark.parametrize("n, m", [(3, 4), (3, 10), (5, 6), (5, 30)])
+def test_no_correlation_is_supported_at_most_at_the_promised_rate(n, m):
+    """Runs of m iterations (4 gives an exact ±1 in one run in 12) with no correlation at all: the directional
+    rule on the mean correlation says "supported" in either direction in at most 2.5 % of cases, up to
+    Monte-Carlo error."""
+    rng = np.random.default_rng(100 * n + m)
+    up = down = 0
+    for rhos in _spearman_runs(rng, (CASES, n), m, 0.0):
+        e = V.mean_correlation(rhos, "ρ")
+        up += V.directional(e, +1, profile="full").label == V.SUPPORTED
+        down += V.directional(e, -1, profile="full").label == V.SUPPORTED
+    assert up / CASES <= ALLOWED and down / CASES <= ALLOWED, (n, m, up / CASES, down / CASES)
+
+
+@pytest.mark.parametrize("n, m", [(3, 6), (3, 10), (5, 6), (5, 30)])
+def test_the_fisher_interval_covers_the_typical_correlation(n, m):
+    """With every run's data correlated at −0.8, the interval covers tanh(E[atanh ρ]) (E over many runs, a
+    separate draw) in at least 95 % of cases, up to Monte-Carlo error; the plain t-interval of the mean ρ
+    does not (at 5 runs of 6 iterations it covers the mean ρ in about 90 %)."""
+    rng = np.random.default_rng(7 + n + m)
+    big = _spearman_runs(rng, (200000,), m, -0.8)
+    target = np.tanh(np.mean(np.arctanh(np.clip(big, -V.RHO_CLIP, V.RHO_CLIP))))
+    covered = plain = 0
+    for rhos in _spearman_runs(rng, (CASES, n), m, -0.8):
+        e, p = V.mean_correlation(rhos, "ρ"), V.one_sample(rhos, "ρ")
+        covered += bool(e.low <= target <= e.high) or not np.isfinite(e.low)
+        plain += bool(p.low <= big.mean() <= p.high) or not np.isfinite(p.low)
+    floor = 0.95 - 3 * np.sqrt(0.05 * 0.95 / CASES)
+    assert covered / CASES >= floor, (n, m, covered / CASES)
+    if (n, m) == (5, 6):
+        assert plain / CASES < floor, plain / CASES  # why the plain interval went

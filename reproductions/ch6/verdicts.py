@@ -171,8 +171,8 @@ def diversity_grows_as_error_falls(curves: pd.DataFrame, diversity: str = "diver
                                    error: str = "misclassified_val", group: str = "variant", *, profile: str,
                                    claim: str = "", quote: str = "") -> Verdict:
     """Figures 6.3/6.4: over the refinement iterations of each run, average diversity and
-    validation error move in opposite directions: the mean over runs of Spearman's ρ is negative,
-    in every group.
+    validation error move in opposite directions: the runs' Spearman ρ is negative, in every group (its
+    mean over runs in Fisher's z, :func:`harness.verdicts.mean_correlation`).
 
     ``curves``: one row per iteration with columns ``run`` (an id), ``group``, ``diversity``, ``error``.
     """
@@ -185,7 +185,7 @@ def diversity_grows_as_error_falls(curves: pd.DataFrame, diversity: str = "diver
         if rhos.size == 0:
             parts.append(V.not_testable(g, f"{g}: too few iterations", profile=profile))
             continue
-        parts.append(V.directional(V.one_sample(rhos, f"{g}: Spearman ρ(diversity, val. error)"), -1, g,
+        parts.append(V.directional(V.mean_correlation(rhos, f"{g}: Spearman ρ(diversity, val. error)"), -1, g,
                                    profile=profile))
     return V.combine(parts, claim, profile=profile, quote=quote)
 
