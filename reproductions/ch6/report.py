@@ -39,7 +39,10 @@ BASE_NOTES = """
 - **Verdicts** are computed from the records by `reproductions/ch6/verdicts.py` with the harness's rules
   (`harness/verdicts.py`): runs paired by seed, the effect (a mean difference) with a 95 % Student-t
   interval; "supported" needs the interval to exclude 0 in the claimed direction, fewer than 3 runs an arm
-  is "not resolved", "at this budget" marks every verdict of a reduced profile.
+  is "not resolved", "at this budget" marks every verdict of a reduced profile. A correlation over the
+  refinement iterations (Figs 6.3/6.4) is averaged over runs in Fisher's z (atanh ρ, each run's |ρ|
+  clipped to 0.95) and its interval mapped back, so it stays in (−1, +1); the plain mean of ρ gave
+  intervals that missed their 95 % by simulation.
 - **Baselines the thesis lacks** (LPBoost and bagging with the same learners; one CNN with about the
   parameters of 12 learners) are printed beside Tables 6.3, 6.4, 6.6 and 6.7.
 - **Degenerate learners** (scores nearly constant over T, or almost all of T in one class) never enter
