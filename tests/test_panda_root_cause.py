@@ -432,3 +432,44 @@ def test_figures_follow_the_staged_reading_where_its_claim_arms_have_records(tmp
     monkeypatch.setattr("harness.aggregate.current_job_folders", lambda profile, chapter: None)
     assert common.reading(ctx) == "staged"
     assert common.figure_pairs(ctx) == common.STAGED_PAIRS and common.reward_pair(ctx) == ("reward_naive", "ppo_ik_staged")
+
+
+def test_claim_arm_target_counts_seeds_that_reach_the_success_rate():
+    from reproductions.ch4.why_no_learning import target_outcome
+
+    assert target_outcome(3, 4, 5).startswith("**met**")
+    assert target_outcome(0, 4, 5).startswith("**not met**")  # one run to go cannot make 3
+    assert target_outcome(1, 3, 5).startswith("**open**") and "2 of 5 still to run" in target_outcome(1, 3, 5)
+    assert target_outcome(2, 5, 5).startswith("**not met**")
+
+
+def test_claim_arm_table_lists_every_staged_arm_with_its_runs_so_far(tmp_path, monkeypatch):
+    import copy
+    import json
+    import shutil
+
+    from harness.config import load_chapter
+    from harness.report import ReportContext
+    from reproductions.ch4 import common
+    from reproductions.ch4.why_no_learning import claim_arm_lines
+    from tests.conftest import ROOT
+
+    cfg = copy.deepcopy(load_chapter("ch4"))
+    ctx = ReportContext("ch4", "medium", tmp_path, cfg, {}, tmp_path / "out")
+    text = "\n".join(claim_arm_lines(ctx))
+    for exp in (e for pair in common.STAGED_PAIRS.values() for e in pair):
+        assert f"`{exp}` | 0 of {common.defined_runs(ctx, exp)} |" in text, exp
+    assert "**open**: 0 of 0 complete seeds so far, 5 of 5 still to run" in text
+    # a complete record of the PPO-IK arm (a copy of a first claim arm's run, which never succeeds)
+    src = next(d for d in sorted((ROOT / "results" / "medium" / "ch4" / "ppo_ik").iterdir()) if (d / "summary.json").exists())
+    dst = tmp_path / "medium" / "ch4" / "ppo_ik_staged" / src.name
+    shutil.copytree(src, dst, ignore=shutil.ignore_patterns("*.zip", "*.pkl", "checkpoint"))
+    for name in ("job.json", "summary.json"):
+        (dst / name).write_text(json.dumps({**json.loads((dst / name).read_text()), "experiment": "ppo_ik_staged"}))
+    monkeypatch.setattr("harness.aggregate.current_job_folders", lambda profile, chapter: None)
+    text = "\n".join(claim_arm_lines(ctx))
+    assert "`ppo_ik_staged` | 1 of 5 | 49,152 | 0 of 1 |" in text
+    assert "**open**: 0 of 1 complete seeds so far, 4 of 5 still to run" in text
+    ctx_smoke = ReportContext("ch4", "smoke", tmp_path, cfg, {}, tmp_path / "out")
+    smoke = "\n".join(claim_arm_lines(ctx_smoke))  # smoke defines them too, with one seed each
+    assert "### The claim arms on this reading" in smoke and "not judged on this profile's 1 seed(s)" in smoke

@@ -45,6 +45,9 @@ FLAT_SLOPE = 1.0
 SLOPE_PER = 10_000
 LEARNS_SHARE = 2 / 3  # of an arm's seeds that must reach a success rate >= common.SOLVED in some evaluation
 NOISE_LEVEL = 0.15  # the std at which why_noise_dims compares the groups of dimensions
+#: the claim arms on this section's reading: PPO-IK counts as solving the task there when its evaluation success
+#: rate reaches common.SOLVED in some evaluation in at least TARGET_SEEDS of its TARGET_OF seeds
+TARGET_SEEDS, TARGET_OF = 3, 5
 SHAPED_OF = "ppo_ik_t25"
 
 
@@ -343,6 +346,59 @@ def _beaten_stops(cur: pd.DataFrame) -> str:
     return ", ".join(out) or "the stops are out of order"
 
 
+def _row(label: str, a: dict | None, runs: str | None = None) -> list[str]:
+    """A row of the section's arm tables (``runs``: the runs column's text, else the count of runs)."""
+    if a is None:
+        return [label, runs or "0", "—", "—", "—", "—", "—", "—"]
+    return [label, runs or str(a["runs"]), f"{a['moves']:,}", f"{a['reached']} of {a['runs']}", _pct(a["best_success"]),
+            _pct(a["lift_last"]), _pct(a["crash_last"]), _num(a["return_last"])]
+
+
+ARM_HEADER = ["arm", "runs", "moves", f"seeds with success ≥ {common.SOLVED} in some evaluation",
+              "best success (mean of seeds)", "cube lifted, last 3 evaluations", "crash, last 3 evaluations",
+              "return, last 3 evaluations (own reward)"]
+
+
+def target_outcome(reached: int, complete: int, planned: int) -> str:
+    """The claim arms' target on PPO-IK (:data:`TARGET_SEEDS` of :data:`TARGET_OF` seeds reach a success rate
+    ≥ common.SOLVED in some evaluation), from ``reached`` of ``complete`` runs of the ``planned`` ones."""
+    if reached >= TARGET_SEEDS:
+        return f"**met** ({reached} of {complete} complete seeds)"
+    if reached + (planned - complete) < TARGET_SEEDS:
+        return f"**not met** ({reached} of {complete} complete seeds; the {planned - complete} to run cannot change it)"
+    return (f"**open**: {reached} of {complete} complete seeds so far, {planned - complete} of {planned} still to "
+            "run")
+
+
+def claim_arm_lines(ctx: ReportContext) -> list[str]:
+    """The claim arms on this section's reading (``common.STAGED_PAIRS``), each with its runs so far, and
+    PPO-IK's target; empty where the profile defines none of them."""
+    arms = [e for pair in common.STAGED_PAIRS.values() for e in reversed(pair) if common.defined_runs(ctx, e)]
+    if not arms:
+        return []
+    rows, stats = [], {}
+    for e in arms:
+        stats[e] = arm_stats(_curves(ctx, e))
+        done = stats[e]["runs"] if stats[e] else 0
+        rows.append(_row(f"`{e}`", stats[e], f"{done} of {common.defined_runs(ctx, e)}"))
+    ik = common.STAGED_PAIRS["Fig 4.3"][1]
+    planned = common.defined_runs(ctx, ik)
+    a = stats.get(ik)
+    reached, complete = (a["reached"], a["runs"]) if a else (0, 0)
+    if planned >= TARGET_OF:
+        target = target_outcome(reached, complete, planned)
+    else:  # a smaller profile: the target is the claim profile's, so only the count is given
+        target = (f"not judged on this profile's {planned} seed(s) ({reached} of {complete} complete seeds reach it; "
+                  "the medium profile runs the 5)")
+    return ["", "### The claim arms on this reading", "",
+            "The fixes this section confirmed, for every variant alike (" + common.READING_TEXT["staged"] + "), "
+            "each variant otherwise with its search's best setting, as the first claim arms; Figures 4.3/4.4, the "
+            "smoothness and the terminations are drawn from them once they have records. Target, stated before "
+            f"their runs: PPO-IK's evaluation success rate reaches {common.SOLVED} in some evaluation in at least "
+            f"{TARGET_SEEDS} of its {TARGET_OF} seeds: {target}.", "",
+            md_table(ARM_HEADER, rows), ""]
+
+
 def section(ctx: ReportContext) -> str:
     """The markdown of the section (empty when none of its experiments has records)."""
     recs = load_records(ctx.results_root, ctx.profile, ctx.chapter)
@@ -357,19 +413,11 @@ def section(ctx: ReportContext) -> str:
     base_lift = {b: (a["lift_last"] if a else float("nan")) for b, a in base_at.items()}
     arms = {e: arm_stats(_curves(ctx, e)) for e, _, _ in ARMS}
 
-    def row(label, a):
-        if a is None:
-            return [label, "0", "—", "—", "—", "—", "—", "—"]
-        return [label, str(a["runs"]), f"{a['moves']:,}", f"{a['reached']} of {a['runs']}", _pct(a["best_success"]),
-                _pct(a["lift_last"]), _pct(a["crash_last"]), _num(a["return_last"])]
-
-    rows = [row(f"baseline: claim arm `{BASELINE}`, whole run", base_all)]
-    rows += [row(f"baseline: claim arm `{BASELINE}`, evaluations at ≤ {b:,} moves", a) for b, a in base_at.items()]
-    rows += [row(f"{h}: `{e}` ({what})", arms[e]) for e, h, what in ARMS]
-    header = ["arm", "runs", "moves", f"seeds with success ≥ {common.SOLVED} in some evaluation", "best success (mean of seeds)",
-              "cube lifted, last 3 evaluations", "crash, last 3 evaluations", "return, last 3 evaluations (own reward)"]
+    rows = [_row(f"baseline: claim arm `{BASELINE}`, whole run", base_all)]
+    rows += [_row(f"baseline: claim arm `{BASELINE}`, evaluations at ≤ {b:,} moves", a) for b, a in base_at.items()]
+    rows += [_row(f"{h}: `{e}` ({what})", arms[e]) for e, h, what in ARMS]
     lines = ["", "## Why no agent learns the task", "",
-             "The medium claim arms and 167 search trials never succeed once. Each candidate cause below names the "
+             "The first medium claim arms (shaped reward) and 167 search trials never succeed once. Each candidate cause below names the "
              "runs that test it, on seeds no reported run uses (200-202), and the rule for its outcome, written in "
              "`config.yaml` before the runs; the outcome is computed from the records "
              "(`reproductions/ch4/why_no_learning.py`). The training arms are `ppo_ik_t25` (the claim arms' PPO-IK "
@@ -382,7 +430,7 @@ def section(ctx: ReportContext) -> str:
              + ", ".join(f"{_pct(v)} at ≤ {b:,} moves" for b, v in base_lift.items())
              + f"); else **not shown at this budget**; with fewer than {MIN_RUNS} runs, **not resolved**. The "
              "returns are each arm's own reward (not comparable across rewards).", "",
-             md_table(header, rows), ""]
+             md_table(ARM_HEADER, rows), ""]
     labels = {e: (ctx.cfg["envs"].get(e) or {}).get("label", e) for e in ctx.cfg["envs"]}
     nd_outcome, nd_rates = noise_dims_outcome(_curves(ctx, "why_noise_dims"), labels)
     rw_outcome, rw_lines = reward_section(ctx)
@@ -452,5 +500,5 @@ def section(ctx: ReportContext) -> str:
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
-    lines += rw_lines + land_lines
+    lines += rw_lines + land_lines + claim_arm_lines(ctx)
     return "\n".join(lines) + "\n"
