@@ -459,7 +459,8 @@ def test_claim_arm_table_lists_every_staged_arm_with_its_runs_so_far(tmp_path, m
     text = "\n".join(claim_arm_lines(ctx))
     for exp in (e for pair in common.STAGED_PAIRS.values() for e in pair):
         assert f"`{exp}` | 0 of {common.defined_runs(ctx, exp)} |" in text, exp
-    assert "**open**: 0 of 0 complete seeds so far, 5 of 5 still to run" in text
+    assert ("reaches 0.5 in some evaluation in at least 3 of its 5 seeds: **open**: 0 of 0 complete seeds so far, "
+            "5 of 5 still to run") in text
     # a complete record of the PPO-IK arm (a copy of a first claim arm's run, which never succeeds)
     src = next(d for d in sorted((ROOT / "results" / "medium" / "ch4" / "ppo_ik").iterdir()) if (d / "summary.json").exists())
     dst = tmp_path / "medium" / "ch4" / "ppo_ik_staged" / src.name

@@ -394,7 +394,7 @@ def claim_arm_lines(ctx: ReportContext) -> list[str]:
             "The fixes this section confirmed, for every variant alike: the staged reward (H3), the relative "
             "observation (H1), no VecNormalize (H7) and, on the IK env, quiet exploration (H6, H2); each variant "
             "otherwise with its search's best setting, as the first claim arms. Figures 4.3/4.4, the smoothness and "
-            "the terminations are drawn from them once they have records. The target, fixed before their runs: PPO-IK's evaluation success rate reaches {common.SOLVED} in some evaluation in at least "
+            f"the terminations are drawn from them once they have records. The target, fixed before their runs: PPO-IK's evaluation success rate reaches {common.SOLVED} in some evaluation in at least "
             f"{TARGET_SEEDS} of its {TARGET_OF} seeds: {target}.", "",
             md_table(ARM_HEADER, rows), ""]
 
