@@ -216,6 +216,17 @@ algorithms:
       Not in the thesis: as blend_perdim, with H6's fix candidate: std 0.05 on position, roll and pitch, 0.135
       on yaw and 0.37 on the gripper (exp(-3), exp(-2), exp(-1)).
     params: {blend: [0.0, 0.25, 0.5, 0.75, 1.0], episodes: 30, noise: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37], shaped_of: ppo_ik_t25}
+  # Not a learner (issue 37's H8): the scripted grasp closed with its roll or pitch tilted off top-down, then
+  # a 5 cm lift with the quiet exploration noise on the lifting move
+  tilt_quiet:
+    entry: reproductions.ch4.grasp_tilt:tilt_sweep
+    label: tilted grasp, then a lift under quiet noise
+    source: >-
+      Not in the thesis: the scripted solution's grasp (envs.panda.scripted) closed with its roll or pitch tilted
+      by a signed angle, then raised by 5 cm with Gaussian noise of the quiet std (0.05 on position, roll and pitch,
+      0.135 on yaw, 0.37 on the gripper) on the lifting move.
+    params: {tilt: [-15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0], axes: [roll, pitch], episodes: 20, lift: 0.05,
+             noise: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37]}
 
 # ---------------------------------------------------------------------------------------------------
 # Searches for settings that learn (issue 13), on seed 100 (never a reported seed): random search
@@ -769,6 +780,27 @@ experiments:
       smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
       medium: {<<: *quick, seeds: [200, 201, 202], n_eval_episodes: 3, total_timesteps: 49152, eval_freq: 1024, checkpoint_freq: 4096,
                hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 60}}
+
+  # H8, a tilted grasp (found while ppo_ik_staged's first seed ran, by an unrecorded probe of its checkpoint at
+  # about 100k moves: its deterministic policy grips the cube from move 4 on with roll -10.5 and pitch +7.6
+  # degrees off top-down, and keeps returning about 1.0, the grip stage, from 37k moves on; raising its own grip
+  # pose by 2 or 5 cm loses the grip without noise, and in 17 and 19 of 20 tries with the quiet noise, where the
+  # scripted grip lifts in 16 and 19 of 20). Hypothesis: the staged reward's grip stage pays for any closure
+  # with both fingers on the cube, also a tilted one from which no lift holds, so the learner settles on a grip
+  # the next stage cannot follow, and nothing pays it to level the grasp first. Test (no learner): tilt_quiet on
+  # the fixed start, angles -15 to +15 degrees, 20 episodes per angle and axis. Rule: "confirmed" if on some
+  # axis there is an angle at which the grip stage is reached in >= 80 % of the episodes and the cube is held
+  # after the lift in <= 20 %, while at 0 degrees it is held in >= 80 %; "ruled out" if at every angle where
+  # the grip is reached in >= 80 % it is held in >= 50 %; else "not resolved".
+  why_grasp_tilt:
+    kind: task
+    description: "Issue 37 H8: the scripted grasp with its roll or pitch tilted, then a 5 cm lift under quiet noise: is the grip stage paid for grasps that cannot lift?"
+    algorithms: [tilt_quiet]
+    envs: [PandaPickPlaceWallIK-staged-fixed-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {seeds: 1, params: {tilt_quiet: {tilt: [0.0, -10.0], axes: [roll], episodes: 1}}, estimated_seconds: 5}
+      medium: {seeds: [200], estimated_seconds: 60}
 
   # ---------------------------------------------------------------------------------------------------
   # The claim arms on issue 37's reading (medium only): the faithful fixes the root-cause section found, for

@@ -1,0 +1,90 @@
+"""Does a tilted grasp pay the grip stage and then fail to lift? A harness task (issue 37's H8; the
+``why_grasp_tilt`` experiment).
+
+The staged reward pays its grip stage for any closure with both fingers on the cube, whatever the gripper's
+orientation. This task closes the gripper at the scripted grasp's position with its roll or its pitch
+tilted off the top-down grasp by a given angle, then lifts by ``params.lift`` with a learner's exploration
+noise on the lifting move only, and records whether the grip stage was reached and whether the cube was
+held off the table after the lift. No learner.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from envs.panda.check_scripted import noise_std
+from envs.panda.pick_place import PandaPickPlaceWallIKEnv
+from envs.panda.scene import ik_action
+from envs.panda.scripted import scripted_waypoints
+
+AXES = ("roll", "pitch")
+VIOLATIONS = ("collision", "time_limit")
+
+
+def _tilts(value) -> list[float]:
+    if not isinstance(value, list) or not value or any(
+            isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) or not -45 <= t <= 45 for t in value):
+        raise ValueError(f"params.tilt must be a non-empty list of angles in degrees in [-45, 45], got {value!r}")
+    return [float(t) for t in value]
+
+
+def tilted_episode(env: PandaPickPlaceWallIKEnv, seed: int, axis: str, tilt_deg: float, lift: float,
+                   noise: np.ndarray) -> dict:
+    """One episode: above the cube, down to the scripted grasp with ``axis`` tilted by ``tilt_deg`` and close,
+    then the same pose raised by ``lift`` metres plus ``noise`` (action units, one value per dimension)."""
+    if axis not in AXES:
+        raise ValueError(f"axis must be one of {', '.join(AXES)}, got {axis!r}")
+    obs, _ = env.reset(seed=seed)
+    (above, yaw0, _), (grasp, yaw, _) = scripted_waypoints(obs)[:2]
+    t = math.radians(tilt_deg)
+    roll, pitch = (math.pi + t, 0.0) if axis == "roll" else (math.pi, t)
+    env.step(ik_action(above, yaw=yaw0, gripper_open=True, roll=roll, pitch=pitch))
+    _, _, term, _, info = env.step(ik_action(grasp, yaw=yaw, gripper_open=False, roll=roll, pitch=pitch))
+    u = env.unwrapped
+    gripped = not term and u._stage(False, False, u._cube_held()) == "grip"
+    row = {"axis": axis, "tilt_deg": tilt_deg, "gripped": gripped, "held": False, "violation": False,
+           "lift_reward": float("nan")}
+    if term:
+        row["violation"] = info.get("termination") in VIOLATIONS
+        return row
+    a = ik_action(grasp + np.array([0.0, 0.0, lift]), yaw=yaw, gripper_open=False, roll=roll, pitch=pitch) + noise
+    _, reward, _, _, info = env.step(np.clip(a, -1.0, 1.0))
+    row["violation"] = info.get("termination") in VIOLATIONS
+    row["held"] = not row["violation"] and bool(u._cube_held())
+    row["lift_reward"] = float(reward)
+    return row
+
+
+def tilt_sweep(ctx) -> dict:
+    """Harness task: for each axis of ``params.axes`` (roll, pitch) and each angle of ``params.tilt`` (degrees),
+    ``params.episodes`` :func:`tilted_episode` s on the job's env (episode k reset with seed 1000·seed + k), the
+    lifting move's noise of std ``params.noise`` (a learner's exploration; one number or one per dimension)
+    drawn from one generator per (axis, angle), seeded alike, so that every angle sees the same draws. One
+    curve row per episode."""
+    tilts = _tilts(ctx.params.get("tilt"))
+    axes = ctx.params.get("axes", list(AXES))
+    if not isinstance(axes, list) or not axes or any(a not in AXES for a in axes):
+        raise ValueError(f"params.axes must be a non-empty list of {', '.join(AXES)}, got {axes!r}")
+    episodes = ctx.params.get("episodes")
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"params.episodes must be a positive integer, got {episodes!r}")
+    lift = ctx.params.get("lift", 0.05)
+    if isinstance(lift, bool) or not isinstance(lift, (int, float)) or not 0 < lift <= 0.2:
+        raise ValueError(f"params.lift must be a height in metres in (0, 0.2], got {lift!r}")
+    std = noise_std(ctx.params.get("noise", 0.0))
+    env = PandaPickPlaceWallIKEnv(**ctx.dataset)
+    done, total = 0, len(axes) * len(tilts)
+    try:
+        for axis in axes:
+            for t in tilts:
+                rng = np.random.default_rng(1000 * ctx.seed)
+                for k in range(episodes):
+                    noise = std * rng.normal(size=7)
+                    ctx.log_row({"episode": k, **tilted_episode(env, 1000 * ctx.seed + k, axis, t, float(lift), noise)})
+                done += 1
+                ctx.progress(done, total)
+    finally:
+        env.close()
+    return {"axes": len(axes), "tilts": len(tilts), "episodes_per_tilt": episodes}
