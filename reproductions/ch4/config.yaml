@@ -216,6 +216,17 @@ algorithms:
       Not in the thesis: as blend_perdim, with H6's fix candidate: std 0.05 on position, roll and pitch, 0.135
       on yaw and 0.37 on the gripper (exp(-3), exp(-2), exp(-1)).
     params: {blend: [0.0, 0.25, 0.5, 0.75, 1.0], episodes: 30, noise: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37], shaped_of: ppo_ik_t25}
+  # Not a learner (issue 37's H9): the gripper closed above the cube before the descent, or open, down to heights
+  # above the scripted grasp, then a 5 cm lift with the quiet exploration noise on the lifting move
+  descent_quiet:
+    entry: reproductions.ch4.grasp_tilt:descent_sweep
+    label: closed or open descent onto the cube, then a lift under quiet noise
+    source: >-
+      Not in the thesis: the scripted solution's first two moves (envs.panda.scripted) with the gripper closed
+      above the cube or open, the grasp at a height above the scripted one, then raised by 5 cm with Gaussian
+      noise of the quiet std on the lifting move.
+    params: {dz_cm: [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0], closed: [true, false], episodes: 20, lift: 0.05,
+             noise: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37]}
   # Not a learner (issue 37's H8): the scripted grasp closed with its roll or pitch tilted off top-down, then
   # a 5 cm lift with the quiet exploration noise on the lifting move
   tilt_quiet:
@@ -800,6 +811,25 @@ experiments:
     thesis_ids: ["Fig 4.3"]
     profiles:
       smoke: {seeds: 1, params: {tilt_quiet: {tilt: [0.0, -10.0], axes: [roll], episodes: 1}}, estimated_seconds: 5}
+      medium: {seeds: [200], estimated_seconds: 60}
+
+  # H9, a false grip (after why_grasp_tilt ruled H8 out: every tilted grasp lifted). The probe's rollout of
+  # ppo_ik_staged's first seed closes the gripper at move 3, 2.5 cm above the cube's top (no grip), and
+  # descends with it closed at move 4 to a TCP height 1.6 cm above the scripted grasp's, where the grip stage
+  # registers. Hypothesis: the grip check (gripper closed, both fingers touching the cube) also holds for closed
+  # fingers pressed onto the cube's top face, a "grip" from which no lift can follow. Test (no learner):
+  # descent_quiet on the fixed start, 20 episodes per case. Rule: "confirmed" if at some height the closed
+  # descent reaches the grip stage in >= 80 % of the episodes and the cube is held after the lift in <= 20 %,
+  # while the open descent at the scripted height is held in >= 80 %; "ruled out" if the closed descent reaches
+  # the grip stage in at most 20 % of the episodes at every height; else "not resolved".
+  why_closed_descent:
+    kind: task
+    description: "Issue 37 H9: the gripper closed before the descent onto the cube, or open, then a 5 cm lift under quiet noise: do closed fingers on the cube's top count as a grip?"
+    algorithms: [descent_quiet]
+    envs: [PandaPickPlaceWallIK-staged-fixed-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {seeds: 1, params: {descent_quiet: {dz_cm: [1.5], episodes: 1}}, estimated_seconds: 5}
       medium: {seeds: [200], estimated_seconds: 60}
 
   # ---------------------------------------------------------------------------------------------------

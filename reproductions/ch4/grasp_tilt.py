@@ -1,11 +1,12 @@
-"""Does a tilted grasp pay the grip stage and then fail to lift? A harness task (issue 37's H8; the
-``why_grasp_tilt`` experiment).
+"""Is the staged reward's grip stage paid for grasps that cannot lift? Harness tasks (issue 37's H8 and H9:
+the ``why_grasp_tilt`` and ``why_closed_descent`` experiments).
 
 The staged reward pays its grip stage for any closure with both fingers on the cube, whatever the gripper's
 orientation. This task closes the gripper at the scripted grasp's position with its roll or its pitch
 tilted off the top-down grasp by a given angle, then lifts by ``params.lift`` with a learner's exploration
 noise on the lifting move only, and records whether the grip stage was reached and whether the cube was
-held off the table after the lift. No learner.
+held off the table after the lift. :func:`descent_sweep` does the same with the gripper closed *before* the
+descent (closed fingers pressed onto the cube's top) or open, at heights above the scripted grasp. No learner.
 """
 
 from __future__ import annotations
@@ -57,6 +58,70 @@ def tilted_episode(env: PandaPickPlaceWallIKEnv, seed: int, axis: str, tilt_deg:
     return row
 
 
+def descent_episode(env: PandaPickPlaceWallIKEnv, seed: int, closed: bool, dz: float, lift: float,
+                    noise: np.ndarray) -> dict:
+    """One episode: above the cube with the gripper closed (``closed``) or open, down to the scripted grasp's
+    position raised by ``dz`` metres and close, then that pose raised by ``lift`` plus ``noise``."""
+    obs, _ = env.reset(seed=seed)
+    (above, yaw0, _), (grasp, yaw, _) = scripted_waypoints(obs)[:2]
+    env.step(ik_action(above, yaw=yaw0, gripper_open=not closed))
+    target = grasp + np.array([0.0, 0.0, dz])
+    _, _, term, _, info = env.step(ik_action(target, yaw=yaw, gripper_open=False))
+    u = env.unwrapped
+    row = {"closed_descent": bool(closed), "dz_cm": round(100 * dz, 3), "gripped": False, "held": False,
+           "violation": False, "lift_reward": float("nan")}
+    if term:
+        row["violation"] = info.get("termination") in VIOLATIONS
+        return row
+    row["gripped"] = u._stage(False, False, u._cube_held()) == "grip"
+    a = ik_action(target + np.array([0.0, 0.0, lift]), yaw=yaw, gripper_open=False) + noise
+    _, reward, _, _, info = env.step(np.clip(a, -1.0, 1.0))
+    row["violation"] = info.get("termination") in VIOLATIONS
+    row["held"] = not row["violation"] and bool(u._cube_held())
+    row["lift_reward"] = float(reward)
+    return row
+
+
+def descent_sweep(ctx) -> dict:
+    """Harness task: for the gripper closed before the descent and open (``params.closed``, booleans) and each
+    height of ``params.dz_cm`` (cm above the scripted grasp's position), ``params.episodes``
+    :func:`descent_episode` s on the job's env (episode k reset with seed 1000·seed + k), the lifting move's
+    noise of std ``params.noise`` drawn alike for every case. One curve row per episode."""
+    heights = ctx.params.get("dz_cm")
+    if not isinstance(heights, list) or not heights or any(
+            isinstance(h, bool) or not isinstance(h, (int, float)) or not -3 <= h <= 10 for h in heights):
+        raise ValueError(f"params.dz_cm must be a non-empty list of heights in cm in [-3, 10], got {heights!r}")
+    closed = ctx.params.get("closed", [True, False])
+    if not isinstance(closed, list) or not closed or any(not isinstance(c, bool) for c in closed):
+        raise ValueError(f"params.closed must be a non-empty list of booleans, got {closed!r}")
+    episodes, lift = _episodes_and_lift(ctx)
+    std = noise_std(ctx.params.get("noise", 0.0))
+    env = PandaPickPlaceWallIKEnv(**ctx.dataset)
+    done, total = 0, len(closed) * len(heights)
+    try:
+        for c in closed:
+            for h in heights:
+                rng = np.random.default_rng(1000 * ctx.seed)
+                for k in range(episodes):
+                    noise = std * rng.normal(size=7)
+                    ctx.log_row({"episode": k, **descent_episode(env, 1000 * ctx.seed + k, c, h / 100.0, lift, noise)})
+                done += 1
+                ctx.progress(done, total)
+    finally:
+        env.close()
+    return {"cases": len(closed), "heights": len(heights), "episodes_per_case": episodes}
+
+
+def _episodes_and_lift(ctx) -> tuple[int, float]:
+    episodes = ctx.params.get("episodes")
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"params.episodes must be a positive integer, got {episodes!r}")
+    lift = ctx.params.get("lift", 0.05)
+    if isinstance(lift, bool) or not isinstance(lift, (int, float)) or not 0 < lift <= 0.2:
+        raise ValueError(f"params.lift must be a height in metres in (0, 0.2], got {lift!r}")
+    return episodes, float(lift)
+
+
 def tilt_sweep(ctx) -> dict:
     """Harness task: for each axis of ``params.axes`` (roll, pitch) and each angle of ``params.tilt`` (degrees),
     ``params.episodes`` :func:`tilted_episode` s on the job's env (episode k reset with seed 1000·seed + k), the
@@ -67,12 +132,7 @@ def tilt_sweep(ctx) -> dict:
     axes = ctx.params.get("axes", list(AXES))
     if not isinstance(axes, list) or not axes or any(a not in AXES for a in axes):
         raise ValueError(f"params.axes must be a non-empty list of {', '.join(AXES)}, got {axes!r}")
-    episodes = ctx.params.get("episodes")
-    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
-        raise ValueError(f"params.episodes must be a positive integer, got {episodes!r}")
-    lift = ctx.params.get("lift", 0.05)
-    if isinstance(lift, bool) or not isinstance(lift, (int, float)) or not 0 < lift <= 0.2:
-        raise ValueError(f"params.lift must be a height in metres in (0, 0.2], got {lift!r}")
+    episodes, lift = _episodes_and_lift(ctx)
     std = noise_std(ctx.params.get("noise", 0.0))
     env = PandaPickPlaceWallIKEnv(**ctx.dataset)
     done, total = 0, len(axes) * len(tilts)
@@ -82,7 +142,7 @@ def tilt_sweep(ctx) -> dict:
                 rng = np.random.default_rng(1000 * ctx.seed)
                 for k in range(episodes):
                     noise = std * rng.normal(size=7)
-                    ctx.log_row({"episode": k, **tilted_episode(env, 1000 * ctx.seed + k, axis, t, float(lift), noise)})
+                    ctx.log_row({"episode": k, **tilted_episode(env, 1000 * ctx.seed + k, axis, t, lift, noise)})
                 done += 1
                 ctx.progress(done, total)
     finally:

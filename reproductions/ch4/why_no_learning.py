@@ -35,7 +35,8 @@ ARMS = [
     ("why_raw", "H7 (a)", "why_quiet's setting without VecNormalize, the claim arm's budget"),
 ]
 #: every experiment of the section (smoke and medium profiles only, on seeds no reported run uses)
-EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order", "why_landscape", "why_grasp_tilt")
+EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order", "why_landscape", "why_grasp_tilt",
+                                                "why_closed_descent")
 #: H6's rule compares these blends (the first step from the zero action) under this noise and reward
 LANDSCAPE_STEP = (0.0, 0.25)
 LANDSCAPE_NOISE = "blend_perdim"
