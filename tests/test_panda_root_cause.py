@@ -474,3 +474,26 @@ def test_claim_arm_table_lists_every_staged_arm_with_its_runs_so_far(tmp_path, m
     ctx_smoke = ReportContext("ch4", "smoke", tmp_path, cfg, {}, tmp_path / "out")
     smoke = "\n".join(claim_arm_lines(ctx_smoke))  # smoke defines them too, with one seed each
     assert "### The claim arms on this reading" in smoke and "not judged on this profile's 1 seed(s)" in smoke
+
+
+def _grasp_rows(key: str, cases: dict) -> pd.DataFrame:
+    """Episodes of a grasp task: per case (key value, angle or height) a list of (gripped, held) pairs."""
+    col = "tilt_deg" if key == "axis" else "dz_cm"
+    return pd.DataFrame([{key: k, col: v, "episode": i, "gripped": str(g), "held": str(h)}
+                         for (k, v), eps in cases.items() for i, (g, h) in enumerate(eps)])
+
+
+def test_tilt_and_false_grip_rules():
+    from reproductions.ch4.why_no_learning import descent_outcome, tilt_outcome
+
+    ok, fails = [(True, True)] * 5, [(True, False)] * 5
+    assert tilt_outcome(_grasp_rows("axis", {("roll", 0.0): ok, ("roll", 10.0): ok}))[0] == "**ruled out**"
+    assert tilt_outcome(_grasp_rows("axis", {("roll", 0.0): ok, ("roll", 10.0): fails}))[0] == "**confirmed**"
+    assert tilt_outcome(_grasp_rows("axis", {("roll", 0.0): fails, ("roll", 10.0): fails}))[0] == "**not resolved**"
+    assert tilt_outcome(pd.DataFrame())[0] == "**not run yet**"
+    confirmed, lines = descent_outcome(_grasp_rows("closed_descent", {(True, 0.0): fails, (True, 1.5): fails,
+                                                                      (False, 0.0): ok, (False, 1.5): ok}))
+    assert confirmed == "**confirmed**" and "| closed descent, held after the lift | 0 % | 0 % |" in "\n".join(lines)
+    never = [(False, False)] * 5
+    assert descent_outcome(_grasp_rows("closed_descent", {(True, 0.0): never, (False, 0.0): ok}))[0] == "**ruled out**"
+    assert descent_outcome(_grasp_rows("closed_descent", {(True, 0.0): fails, (False, 0.0): fails}))[0] == "**not resolved**"

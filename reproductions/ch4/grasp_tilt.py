@@ -83,10 +83,8 @@ def descent_episode(env: PandaPickPlaceWallIKEnv, seed: int, closed: bool, dz: f
 
 
 def descent_sweep(ctx) -> dict:
-    """Harness task: for the gripper closed before the descent and open (``params.closed``, booleans) and each
-    height of ``params.dz_cm`` (cm above the scripted grasp's position), ``params.episodes``
-    :func:`descent_episode` s on the job's env (episode k reset with seed 1000·seed + k), the lifting move's
-    noise of std ``params.noise`` drawn alike for every case. One curve row per episode."""
+    """Harness task: :func:`descent_episode` s (:func:`_sweep`) for the gripper closed before the descent and open
+    (``params.closed``, booleans) at each height of ``params.dz_cm`` (cm above the scripted grasp's position)."""
     heights = ctx.params.get("dz_cm")
     if not isinstance(heights, list) or not heights or any(
             isinstance(h, bool) or not isinstance(h, (int, float)) or not -3 <= h <= 10 for h in heights):
@@ -94,22 +92,28 @@ def descent_sweep(ctx) -> dict:
     closed = ctx.params.get("closed", [True, False])
     if not isinstance(closed, list) or not closed or any(not isinstance(c, bool) for c in closed):
         raise ValueError(f"params.closed must be a non-empty list of booleans, got {closed!r}")
+    episodes = _sweep(ctx, [(c, h / 100.0) for c in closed for h in heights], descent_episode)
+    return {"cases": len(closed), "heights": len(heights), "episodes_per_case": episodes}
+
+
+def _sweep(ctx, cases: list[tuple], episode) -> int:
+    """Run ``params.episodes`` episodes of ``episode(env, seed, *case, lift, noise)`` for every case on the job's
+    env (episode k reset with seed 1000·seed + k), the lifting move's noise of std ``params.noise`` drawn from
+    one generator per case, seeded alike, so that every case sees the same draws; one curve row per episode.
+    Returns the episodes per case."""
     episodes, lift = _episodes_and_lift(ctx)
     std = noise_std(ctx.params.get("noise", 0.0))
     env = PandaPickPlaceWallIKEnv(**ctx.dataset)
-    done, total = 0, len(closed) * len(heights)
     try:
-        for c in closed:
-            for h in heights:
-                rng = np.random.default_rng(1000 * ctx.seed)
-                for k in range(episodes):
-                    noise = std * rng.normal(size=7)
-                    ctx.log_row({"episode": k, **descent_episode(env, 1000 * ctx.seed + k, c, h / 100.0, lift, noise)})
-                done += 1
-                ctx.progress(done, total)
+        for i, case in enumerate(cases):
+            rng = np.random.default_rng(1000 * ctx.seed)
+            for k in range(episodes):
+                noise = std * rng.normal(size=7)
+                ctx.log_row({"episode": k, **episode(env, 1000 * ctx.seed + k, *case, lift, noise)})
+            ctx.progress(i + 1, len(cases))
     finally:
         env.close()
-    return {"cases": len(closed), "heights": len(heights), "episodes_per_case": episodes}
+    return episodes
 
 
 def _episodes_and_lift(ctx) -> tuple[int, float]:
@@ -123,28 +127,11 @@ def _episodes_and_lift(ctx) -> tuple[int, float]:
 
 
 def tilt_sweep(ctx) -> dict:
-    """Harness task: for each axis of ``params.axes`` (roll, pitch) and each angle of ``params.tilt`` (degrees),
-    ``params.episodes`` :func:`tilted_episode` s on the job's env (episode k reset with seed 1000·seed + k), the
-    lifting move's noise of std ``params.noise`` (a learner's exploration; one number or one per dimension)
-    drawn from one generator per (axis, angle), seeded alike, so that every angle sees the same draws. One
-    curve row per episode."""
+    """Harness task: :func:`tilted_episode` s (:func:`_sweep`) for each axis of ``params.axes`` (roll, pitch) and
+    each angle of ``params.tilt`` (degrees), the lifting move's noise a learner's exploration."""
     tilts = _tilts(ctx.params.get("tilt"))
     axes = ctx.params.get("axes", list(AXES))
     if not isinstance(axes, list) or not axes or any(a not in AXES for a in axes):
         raise ValueError(f"params.axes must be a non-empty list of {', '.join(AXES)}, got {axes!r}")
-    episodes, lift = _episodes_and_lift(ctx)
-    std = noise_std(ctx.params.get("noise", 0.0))
-    env = PandaPickPlaceWallIKEnv(**ctx.dataset)
-    done, total = 0, len(axes) * len(tilts)
-    try:
-        for axis in axes:
-            for t in tilts:
-                rng = np.random.default_rng(1000 * ctx.seed)
-                for k in range(episodes):
-                    noise = std * rng.normal(size=7)
-                    ctx.log_row({"episode": k, **tilted_episode(env, 1000 * ctx.seed + k, axis, t, lift, noise)})
-                done += 1
-                ctx.progress(done, total)
-    finally:
-        env.close()
+    episodes = _sweep(ctx, [(axis, t) for axis in axes for t in tilts], tilted_episode)
     return {"axes": len(axes), "tilts": len(tilts), "episodes_per_tilt": episodes}

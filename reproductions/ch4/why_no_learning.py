@@ -347,6 +347,56 @@ def _beaten_stops(cur: pd.DataFrame) -> str:
     return ", ".join(out) or "the stops are out of order"
 
 
+def _flags(cur: pd.DataFrame, cols: tuple[str, ...]) -> pd.DataFrame:
+    """``cur`` with boolean columns read as 0/1 (records store them as True/False)."""
+    out = cur.copy()
+    for c in cols:
+        out[c] = out[c].astype(str).str.lower().eq("true").astype(float)
+    return out
+
+
+def tilt_outcome(cur: pd.DataFrame) -> tuple[str, str]:
+    """H8's rule (config.yaml, before the run) on ``why_grasp_tilt``'s episodes: (outcome, rates)."""
+    if cur.empty:
+        return "**not run yet**", ""
+    g = _flags(cur, ("gripped", "held")).groupby(["axis", "tilt_deg"])[["gripped", "held"]].mean()
+    level = [g.loc[(ax, 0.0), "held"] for ax in g.index.get_level_values(0).unique() if (ax, 0.0) in g.index]
+    gripped = g[g["gripped"] >= 0.8]
+    if level and min(level) >= 0.8 and (gripped["held"] <= 0.2).any():
+        outcome = "**confirmed**"
+    elif (gripped["held"] >= 0.5).all():
+        outcome = "**ruled out**"
+    else:
+        outcome = "**not resolved**"
+    rates = "; ".join(f"{ax}: gripped in {_pct(sub['gripped'].min())}–{_pct(sub['gripped'].max())}, held after the lift "
+                      f"in {_pct(sub['held'].min())}–{_pct(sub['held'].max())} of the episodes over "
+                      f"{sub.index.get_level_values(1).min():+g}° to {sub.index.get_level_values(1).max():+g}°"
+                      for ax, sub in g.groupby(level=0))
+    return outcome, rates
+
+
+def descent_outcome(cur: pd.DataFrame) -> tuple[str, list[str]]:
+    """H9's rule (config.yaml, before the run) on ``why_closed_descent``'s episodes: (outcome, table lines)."""
+    if cur.empty:
+        return "**not run yet**", []
+    g = _flags(cur, ("gripped", "held", "closed_descent")).groupby(["closed_descent", "dz_cm"])[["gripped", "held"]].mean()
+    closed = g.loc[1.0] if 1.0 in g.index.get_level_values(0) else g.iloc[0:0]
+    open_ok = (0.0, 0.0) in g.index and g.loc[(0.0, 0.0), "held"] >= 0.8
+    if open_ok and ((closed["gripped"] >= 0.8) & (closed["held"] <= 0.2)).any():
+        outcome = "**confirmed**"
+    elif not closed.empty and (closed["gripped"] <= 0.2).all():
+        outcome = "**ruled out**"
+    else:
+        outcome = "**not resolved**"
+    heights = sorted(g.index.get_level_values(1).unique())
+    rows = [[f"{'closed' if c else 'open'} descent, {what}"] + [_pct(g.loc[(c, h), col]) if (c, h) in g.index else "—"
+                                                                  for h in heights]
+            for c in (1.0, 0.0) for what, col in (("grip stage reached", "gripped"), ("held after the lift", "held"))]
+    table = md_table(["H9: gripper before the descent"] + [f"+{h:g} cm" for h in heights], rows)
+    return outcome, ["", "H9's cases, share of the episodes (heights above the scripted grasp's TCP position):", "",
+                     table]
+
+
 def _row(label: str, a: dict | None, runs: str | None = None) -> list[str]:
     """A row of the section's arm tables (``runs``: the runs column's text, else the count of runs)."""
     if a is None:
@@ -436,6 +486,9 @@ def section(ctx: ReportContext) -> str:
     nd_outcome, nd_rates = noise_dims_outcome(_curves(ctx, "why_noise_dims"), labels)
     rw_outcome, rw_lines = reward_section(ctx)
     land_outcome, land_lines = landscape_lines(ctx, _curves(ctx, "why_landscape"))
+    tilt_out, tilt_rates = tilt_outcome(_curves(ctx, "why_grasp_tilt"))
+    descent_out, descent_lines = descent_outcome(_curves(ctx, "why_closed_descent"))
+
     def out(e: str) -> str:
         return training_outcome(arms[e], base_lift.get(budgets[e], float("nan")))
 
@@ -498,8 +551,27 @@ def section(ctx: ReportContext) -> str:
          "**confirmed** if the interval lies above 0, **ruled out** if below, else **not resolved**: "
          + normalize_outcome(last_returns(_curves(ctx, "why_raw"), budgets["why_quiet"]),
                              last_returns(_curves(ctx, "why_quiet"), budgets["why_quiet"]), budgets["why_quiet"]) + "."),
+        ("H8, a tilted grasp.", "Found while the claim arm on this reading ran, by an unrecorded probe of "
+         "`ppo_ik_staged`'s first seed at about 100k moves: its policy returns about 1.0 (the grip stage) from 37k "
+         "moves on, gripping with roll and pitch about 10 and 8 degrees off top-down, and raising its own grip pose "
+         "loses the grip. Hypothesis: the grip stage pays for a tilted grasp from which no lift holds.",
+         "`why_grasp_tilt` (no learner), the scripted grasp with its roll or pitch tilted, then a 5 cm lift under "
+         "the quiet noise, 20 episodes per angle: **confirmed** if on some axis an angle reaches the grip stage in "
+         "≥ 80 % of the episodes and holds the cube after the lift in ≤ 20 %, while the level grasp holds it in "
+         "≥ 80 %; **ruled out** if wherever the grip is reached in ≥ 80 % the cube is held in ≥ 50 %; else **not "
+         f"resolved**: {tilt_out}" + (f" ({tilt_rates})" if tilt_rates else "") + "."),
+        ("H9, a false grip.", "After H8: the same rollout closes the gripper a move early, 2.5 cm above the cube's "
+         "top, and descends with it closed; the grip stage registers there. Hypothesis: the grip check (gripper "
+         "closed, both fingers touching the cube) also holds for closed fingers pressed onto the cube's top, a "
+         "grip from which no lift can follow.",
+         "`why_closed_descent` (no learner), the gripper closed above the cube or open, down to heights above the "
+         "scripted grasp, then a 5 cm lift under the quiet noise, 20 episodes per case: **confirmed** if at some "
+         "height the closed descent reaches the grip stage in ≥ 80 % of the episodes and holds the cube after the "
+         "lift in ≤ 20 %, while the open descent at the scripted height holds it in ≥ 80 %; **ruled out** if the "
+         f"closed descent reaches the grip stage in ≤ 20 % at every height; else **not resolved**: {descent_out} "
+         "(table below)."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
-    lines += rw_lines + land_lines + claim_arm_lines(ctx)
+    lines += rw_lines + land_lines + descent_lines + claim_arm_lines(ctx)
     return "\n".join(lines) + "\n"
