@@ -497,3 +497,32 @@ def test_tilt_and_false_grip_rules():
     never = [(False, False)] * 5
     assert descent_outcome(_grasp_rows("closed_descent", {(True, 0.0): never, (False, 0.0): ok}))[0] == "**ruled out**"
     assert descent_outcome(_grasp_rows("closed_descent", {(True, 0.0): fails, (False, 0.0): fails}))[0] == "**not resolved**"
+
+
+@pytest.mark.parametrize("grip_check, false_grip", [("touch", True), ("between", False)])
+def test_closed_fingers_on_the_cubes_top_are_a_grip_only_under_the_touch_check(grip_check, false_grip):
+    """H9: the gripper closed above the cube and lowered onto it presses both fingers onto its top; the "touch"
+    check (the first records') calls that a grip, "between" does not; a grasp across two faces is a grip under
+    both, and the relative observation's grasp flag follows the check."""
+    from envs.panda.scene import ik_action
+    from envs.panda.scripted import scripted_waypoints
+
+    env = PandaPickPlaceWallIKEnv(reward="staged", observation="relative", start_region=0.0, grip_check=grip_check)
+    try:
+        for closed in (True, False):
+            env.reset(seed=0)
+            (above, yaw0, _), (grasp, yaw, _) = scripted_waypoints(env.euler_observation())[:2]
+            env.step(ik_action(above, yaw=yaw0, gripper_open=not closed))
+            obs, reward, *_ = env.step(ik_action(grasp + np.array([0.0, 0.0, 0.015]), yaw=yaw, gripper_open=False))
+            assert all(env._fingers_touch_cube())  # both fingers touch the cube in either case
+            gripped = env._stage(False, False, env._cube_held()) == "grip"
+            expected = false_grip if closed else True
+            assert gripped == expected and env.grasp_flag() == expected and obs[39] == float(expected), (closed, gripped)
+    finally:
+        env.close()
+
+
+def test_grip_check_is_validated_and_defaults_to_touch():
+    assert PandaPickPlaceWallIKEnv().grip_check == "touch" and PandaPickPlaceWallEnv().grip_check == "touch"
+    with pytest.raises(ValueError, match="'tight'; accepted: touch, between"):
+        PandaPickPlaceWallIKEnv(grip_check="tight")

@@ -69,8 +69,13 @@ Observation (``observation=`` keyword, :mod:`envs.panda.observation`): ``"euler"
 31 float32: joint positions (7), joint velocities (7), gripper width (1), TCP pose (6), cube pose
 (6), tray position (3), moves used (1); its Euler roll wraps at the top-down grasp (roll = +-pi).
 ``"relative"`` (41 float32): the same state with rotations as their first two columns (no branch
-cut), the TCP-to-cube and cube-to-tray vectors, a grasp flag (both fingers on the cube) and the share
-of the move budget used. ``euler_observation()`` gives the default one whatever the option (the
+cut), the TCP-to-cube and cube-to-tray vectors, a grasp flag (the grip check below) and the share
+of the move budget used.
+
+Grip check (``grip_check=`` keyword): ``"touch"`` (the default, as the first records were made): the
+cube counts as gripped when both fingers touch it, which closed fingers pressed onto its top pass too;
+``"between"``: both fingers touch it with the fingers at least half the cube's width apart (issue 37's
+H9). It decides the grasp flag, the staged reward's grip stage and the shaped reward's grip bonus. ``euler_observation()`` gives the default one whatever the option (the
 scripted and hand-written policies read it).
 
 Training-only start (IK env, ``grasped_start=`` share in [0, 1], default 0; issue 37's H4, a
@@ -105,7 +110,7 @@ from gymnasium import spaces
 
 from . import kinematics as K
 from .observation import OBSERVATIONS, observation_bounds, relative_observation
-from .queries import SceneQueries
+from .queries import GRIP_CHECKS, SceneQueries
 from .reward import ShapedReward, StagedReward, grasp_misalignment, reward_weights, staged_terms, transport_distance
 from .scene import (
     ARM_FORCES,
@@ -181,7 +186,10 @@ class _PandaPickPlaceScene(SceneQueries, gym.Env):
 
     def __init__(self, reward: str = "naive", collision_penalty: float = 10.0, shaped: ShapedReward | None = None,
                  start_region: float = 1.0, render_mode: str | None = None, observation: str = "euler",
-                 staged: StagedReward | None = None):
+                 staged: StagedReward | None = None, grip_check: str = "touch"):
+        if grip_check not in GRIP_CHECKS:
+            raise ValueError(f"unknown grip_check {grip_check!r}; accepted: {', '.join(GRIP_CHECKS)}")
+        self.grip_check = grip_check
         if reward not in _REWARDS:
             raise ValueError(f"unknown reward {reward!r}; accepted: {', '.join(_REWARDS)}")
         if observation not in OBSERVATIONS:
@@ -425,7 +433,7 @@ class _PandaPickPlaceScene(SceneQueries, gym.Env):
             grasp = grip = 0.0
             if held and not self._grasp_rewarded:
                 grasp, self._grasp_rewarded = w.grasp_bonus, True
-            if w.grip_bonus and not self._grip_rewarded and not self._gripper_open and all(self._fingers_touch_cube()):
+            if w.grip_bonus and not self._grip_rewarded and not self._gripper_open and self.grasp_flag():
                 grip, self._grip_rewarded = w.grip_bonus, True
             carrying = held or (self._grasp_rewarded and not success)
             if w.align_gain:  # the misalignment is only computed where it is paid for

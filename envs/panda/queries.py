@@ -21,6 +21,12 @@ from .scene import (
 )
 
 STATIC_NAMES = ("table", "wall", "tray")  # the static bodies, in the order of the scene's _static_bit
+#: How a grip is recognised (the scene's ``grip_check``): "touch", both fingers touch the cube (as the first
+#: records were made; closed fingers pressed onto the cube's top pass it too, issue 37's H9), or "between",
+#: both fingers touch it with the fingers at least GRIP_MIN_GAP apart, i.e. the cube between them (a grasp
+#: across two faces leaves them 5.1 cm apart, closed fingers on its top about 0).
+GRIP_CHECKS = ("touch", "between")
+GRIP_MIN_GAP = CUBE_HALF  # half the cube's width
 
 
 class SceneQueries:
@@ -42,8 +48,12 @@ class SceneQueries:
         return np.array(pos), np.array(pybullet.getEulerFromQuaternion(orn))
 
     def grasp_flag(self) -> bool:
-        """Both fingers touch the cube (the ``"relative"`` observation's grasp entry)."""
-        return all(self._fingers_touch_cube())
+        """The cube is gripped by the scene's ``grip_check`` (:data:`GRIP_CHECKS`): both fingers touch it, and
+        with ``"between"`` they are at least :data:`GRIP_MIN_GAP` apart. The ``"relative"`` observation's grasp
+        entry, the staged reward's grip stage and the shaped reward's grip bonus."""
+        if not all(self._fingers_touch_cube()):
+            return False
+        return self.grip_check == "touch" or self._joint_state()[2] >= GRIP_MIN_GAP
 
     def _collided(self) -> str | None:
         """Name of a static object that an arm or gripper link touches (the base may touch the table).

@@ -98,6 +98,16 @@ envs:
     label: joint control, staged reward, fixed start, relative observation
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
     kwargs: {reward: staged, start_region: 0.0, observation: relative, staged: {move_cost: 0.002}}
+  # H9's fix (the claim arms on the root-cause reading): a grip needs the cube between the fingers, not closed
+  # fingers pressed onto its top (envs.panda.queries.GRIP_CHECKS)
+  PandaPickPlaceWallIK-staged-fixed-relative-between-v0:
+    label: RL-IK, staged reward, fixed start, relative observation, grip between the fingers
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: staged, start_region: 0.0, observation: relative, grip_check: between}
+  PandaPickPlaceWall-staged-fixed-relative-between-v0:
+    label: joint control, staged reward, fixed start, relative observation, grip between the fingers
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
+    kwargs: {reward: staged, start_region: 0.0, observation: relative, staged: {move_cost: 0.002}, grip_check: between}
   # H4, a separate reading and a departure from the thesis (never a default): half of the training resets
   # start from the scripted grasp (cube held and lifted after three moves); the experiment's eval_env_kwargs
   # set grasped_start back to 0, so every evaluation starts where the task starts.
@@ -832,6 +842,21 @@ experiments:
       smoke: {seeds: 1, params: {descent_quiet: {dz_cm: [1.5], episodes: 1}}, estimated_seconds: 5}
       medium: {seeds: [200], estimated_seconds: 60}
 
+  # H9 (b): the PPO-IK claim arm's first run, made before H9 was found, on the touch check (the grip check the
+  # records before it used): ppo_ik_staged's medium definition then, unchanged (same config, same hash), its
+  # seed 0 moved here from ppo_ik_staged when that arm moved to H9's fix. No rule was set before it ran: the
+  # report shows how long it stays at the grip stage and when it first lifts.
+  why_false_grip:
+    kind: rl
+    description: "Issue 37 H9 (b): the PPO-IK claim arm's first run (seed 0) on the touch grip check, before H9's fix"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
+      medium: {<<: *quick, seeds: [0], n_eval_episodes: 10, total_timesteps: 147456, eval_freq: 9216, checkpoint_freq: 18432,
+               hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 40}}
+
   # ---------------------------------------------------------------------------------------------------
   # The claim arms on issue 37's reading (medium only): the faithful fixes the root-cause section found, for
   # every variant alike, each variant otherwise with its search's best setting as the first claim arms above:
@@ -839,14 +864,16 @@ experiments:
   # branch cut, relative vectors, a grasp flag), no VecNormalize (H7: on the fixed start it turns the resting
   # cube's jitter into input noise), and on the IK env quiet exploration (H6/H2: std 0.05 on position, roll
   # and pitch, 0.135 on yaw, 0.37 on the gripper; the first arms' 0.36 on every dimension crashes 83 % of
-  # the zero action's episodes). The joint-control arms keep their searches' exploration (joint-space noise,
-  # for which no per-dimension reading was tested). Budgets as the first arms', PPO at least PPO-IK's
-  # wall-clock time. The report's figures follow this reading once its records exist (common.reading).
+  # the zero action's episodes), and a grip only with the cube between the fingers (H9: closed fingers pressed
+  # onto the cube's top counted as a grip, and the first run of ppo_ik_staged sat on that false grip from 37k to
+  # 110k moves; that run is why_false_grip's). The joint-control arms keep their searches' exploration
+  # (joint-space noise, for which no per-dimension reading was tested). Budgets as the first arms', PPO at least
+  # PPO-IK's wall-clock time. The report's figures follow this reading once its records exist (common.reading).
   ppo_ik_staged:
     kind: rl
-    description: "PPO-IK claim arm on issue 37's reading: ppo_ik_t25, staged reward, relative observation, quiet exploration, no VecNormalize (Fig 4.3, smoothness, terminations)"
+    description: "PPO-IK claim arm on issue 37's reading: ppo_ik_t25, staged reward, relative observation, quiet exploration, no VecNormalize, grip between the fingers (Fig 4.3, smoothness, terminations)"
     algorithms: [ppo_ik_t25]
-    envs: [PandaPickPlaceWallIK-staged-fixed-relative-v0]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-v0]
     thesis_ids: ["Fig 4.3", "Smoothness", "Terminations"]
     profiles:
       smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
@@ -856,9 +883,9 @@ experiments:
                hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 40}}
   ppo_joint_staged:
     kind: rl
-    description: "PPO claim arm on issue 37's reading: ppo_joint_t27, staged reward, relative observation, no VecNormalize (Fig 4.3, smoothness)"
+    description: "PPO claim arm on issue 37's reading: ppo_joint_t27, staged reward, relative observation, no VecNormalize, grip between the fingers (Fig 4.3, smoothness)"
     algorithms: [ppo_joint_t27]
-    envs: [PandaPickPlaceWall-staged-fixed-relative-v0]
+    envs: [PandaPickPlaceWall-staged-fixed-relative-between-v0]
     thesis_ids: ["Fig 4.3", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [ppo_joint_t27], hyperparams: {ppo_joint_t27: {n_steps: 128, batch_size: 64, n_epochs: 2}}, normalize: {ppo_joint_t27: {norm_obs: false}}}
@@ -866,9 +893,9 @@ experiments:
                normalize: {ppo_joint_t27: {norm_obs: false}}, estimated_steps_per_s: {ppo_joint_t27: 270}}
   td3_ik_staged:
     kind: rl
-    description: "TD3-IK claim arm on issue 37's reading: td3_ik_t01, staged reward, relative observation, quiet exploration noise (Fig 4.4, smoothness)"
+    description: "TD3-IK claim arm on issue 37's reading: td3_ik_t01, staged reward, relative observation, quiet exploration noise, grip between the fingers (Fig 4.4, smoothness)"
     algorithms: [td3_ik_t01]
-    envs: [PandaPickPlaceWallIK-staged-fixed-relative-v0]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-v0]
     thesis_ids: ["Fig 4.4", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [td3_ik_t01], hyperparams: {td3_ik_t01: {learning_starts: 8, batch_size: 8, action_noise: &quiet_noise {type: normal, sigma: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37]}}}}
@@ -878,9 +905,9 @@ experiments:
                hyperparams: {td3_ik_t01: {action_noise: *quiet_noise}}, estimated_steps_per_s: {td3_ik_t01: 18}}
   td3_joint_staged:
     kind: rl
-    description: "TD3 claim arm on issue 37's reading: td3_joint_t17, staged reward, relative observation, no VecNormalize (Fig 4.4, smoothness)"
+    description: "TD3 claim arm on issue 37's reading: td3_joint_t17, staged reward, relative observation, no VecNormalize, grip between the fingers (Fig 4.4, smoothness)"
     algorithms: [td3_joint_t17]
-    envs: [PandaPickPlaceWall-staged-fixed-relative-v0]
+    envs: [PandaPickPlaceWall-staged-fixed-relative-between-v0]
     thesis_ids: ["Fig 4.4", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [td3_joint_t17], hyperparams: {td3_joint_t17: {learning_starts: 128, batch_size: 32}}, normalize: {td3_joint_t17: {norm_obs: false}}}
