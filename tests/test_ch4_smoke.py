@@ -193,7 +193,8 @@ def test_profiles_are_sized_and_estimated():
     cfg = load_chapter("ch4")
     for name, exp in cfg["experiments"].items():
         if name == "why_false_grip":  # the claim arm's first run (seed 0), kept as H9's evidence when the arm moved
-            assert set(exp["profiles"]) == {"smoke", "medium"} and [j.seed for j in resolve_jobs(cfg, name, "medium")] == [0]
+            assert set(exp["profiles"]) == {"smoke", "medium"}
+            assert [j.seed for j in resolve_jobs(cfg, name, "medium")] == [0]
             continue
         if name in why_no_learning.EXPERIMENTS:  # issue 37's root-cause runs: smoke and medium, seeds 200 and up
             assert set(exp["profiles"]) == {"smoke", "medium"}, name

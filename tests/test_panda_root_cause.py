@@ -526,3 +526,14 @@ def test_grip_check_is_validated_and_defaults_to_touch():
     assert PandaPickPlaceWallIKEnv().grip_check == "touch" and PandaPickPlaceWallEnv().grip_check == "touch"
     with pytest.raises(ValueError, match="'tight'; accepted: touch, between"):
         PandaPickPlaceWallIKEnv(grip_check="tight")
+
+
+def test_false_grip_text_reads_the_plateau_and_the_first_lift():
+    from reproductions.ch4.why_no_learning import false_grip_text
+
+    cur = pd.DataFrame({"seed": 0, "step": [1000, 2000, 3000, 4000, 5000],
+                        "eval_return_mean": [-0.5, 1.0, 1.0, 2.2, 3.1], "eval_cube_lifted": [0, 0, 0, 1, 1],
+                        "eval_is_success": 0.0})
+    text = false_grip_text(cur)
+    assert "from 2,000 moves" in text and "first lift at 4,000 moves" in text and "lift rate 67 %" in text
+    assert false_grip_text(pd.DataFrame()) == "not run yet"

@@ -36,7 +36,7 @@ ARMS = [
 ]
 #: every experiment of the section (smoke and medium profiles only, on seeds no reported run uses)
 EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order", "why_landscape", "why_grasp_tilt",
-                                                "why_closed_descent")
+                                                "why_closed_descent", "why_false_grip")
 #: H6's rule compares these blends (the first step from the zero action) under this noise and reward
 LANDSCAPE_STEP = (0.0, 0.25)
 LANDSCAPE_NOISE = "blend_perdim"
@@ -397,6 +397,28 @@ def descent_outcome(cur: pd.DataFrame) -> tuple[str, list[str]]:
                      table]
 
 
+GRIP_RETURN = 0.9  # an evaluation return at or above this under the staged reward reaches at least the grip stage
+
+
+def false_grip_text(cur: pd.DataFrame) -> str:
+    """H9 (b), read from ``why_false_grip``'s run (no rule): the moves of its first evaluation at the grip stage's
+    return, of its first lift, and its state at the end."""
+    if cur.empty:
+        return "not run yet"
+    parts = []
+    for seed, run in cur.groupby("seed"):
+        steps = pd.to_numeric(run["step"])
+        grip = steps[pd.to_numeric(run["eval_return_mean"]) >= GRIP_RETURN]
+        lift = first_lift_moves(run)
+        a = arm_stats(run)
+        parts.append(f"seed {seed}: return at the grip stage's level (≥ {GRIP_RETURN:g}) from "
+                     + (f"{int(grip.min()):,} moves" if not grip.empty else "no evaluation")
+                     + ", first lift at " + (f"{lift[0]:,} moves" if lift else "no evaluation")
+                     + f"; over its last 3 evaluations of {a['moves']:,} moves lift rate {_pct(a['lift_last'])}, "
+                     f"return {_num(a['return_last'])}, best success {_pct(a['best_success'])}")
+    return "; ".join(parts)
+
+
 def _row(label: str, a: dict | None, runs: str | None = None) -> list[str]:
     """A row of the section's arm tables (``runs``: the runs column's text, else the count of runs)."""
     if a is None:
@@ -443,7 +465,8 @@ def claim_arm_lines(ctx: ReportContext) -> list[str]:
                   "the medium profile runs the 5)")
     return ["", "### The claim arms on this reading", "",
             "The fixes this section confirmed, for every variant alike: the staged reward (H3), the relative "
-            "observation (H1), no VecNormalize (H7) and, on the IK env, quiet exploration (H6, H2); each variant "
+            "observation (H1), no VecNormalize (H7), a grip only with the cube between the fingers (H9) and, on the "
+            "IK env, quiet exploration (H6, H2); each variant "
             "otherwise with its search's best setting, as the first claim arms. Figures 4.3/4.4, the smoothness and "
             f"the terminations are drawn from them once they have records. The target, fixed before their runs: PPO-IK's evaluation success rate reaches {common.SOLVED} in some evaluation in at least "
             f"{TARGET_SEEDS} of its {TARGET_OF} seeds: {target}.", "",
@@ -569,7 +592,10 @@ def section(ctx: ReportContext) -> str:
          "height the closed descent reaches the grip stage in ≥ 80 % of the episodes and holds the cube after the "
          "lift in ≤ 20 %, while the open descent at the scripted height holds it in ≥ 80 %; **ruled out** if the "
          f"closed descent reaches the grip stage in ≤ 20 % at every height; else **not resolved**: {descent_out} "
-         "(table below)."),
+         "(table below). (b) Read from a record, no rule: `why_false_grip`, the PPO-IK claim arm's first run on "
+         "this reading before the fix (`grip_check` \"touch\"): " + false_grip_text(_curves(ctx, "why_false_grip"))
+         + ". The fix, `grip_check` \"between\" (a grip needs the fingers at least half the cube's width apart), "
+         "is tested (`tests/test_panda_root_cause.py`) and every claim arm on this reading uses it."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
