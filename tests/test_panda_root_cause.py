@@ -204,7 +204,8 @@ def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_read
     md = why_no_learning.section(ReportContext("ch4", "smoke", tmp_path, cfg, {}, tmp_path))
     assert "## Why no agent learns the task" in md
     assert "under the staged reward it holds on every start: **confirmed**" in md
-    assert md.count("**not run yet**") == 11  # eight training arms, the scripted-noise half of H2, H6 and its fix
+    # eight training arms, the scripted-noise half of H2, H6 and its fix, H8 and H9
+    assert md.count("**not run yet**") == 13
     assert "`crash_tray_rim`" in md and "the order breaks" in md
 
 

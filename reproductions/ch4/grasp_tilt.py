@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import math
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from envs.panda.check_scripted import noise_std
-from envs.panda.pick_place import PandaPickPlaceWallIKEnv
-from envs.panda.scene import ik_action
-from envs.panda.scripted import scripted_waypoints
+
+if TYPE_CHECKING:  # the env modules load pybullet: imported where an episode runs, so that a config lists fast
+    from envs.panda.pick_place import PandaPickPlaceWallIKEnv
 
 AXES = ("roll", "pitch")
 VIOLATIONS = ("collision", "time_limit")
@@ -35,6 +37,9 @@ def tilted_episode(env: PandaPickPlaceWallIKEnv, seed: int, axis: str, tilt_deg:
                    noise: np.ndarray) -> dict:
     """One episode: above the cube, down to the scripted grasp with ``axis`` tilted by ``tilt_deg`` and close,
     then the same pose raised by ``lift`` metres plus ``noise`` (action units, one value per dimension)."""
+    from envs.panda.scene import ik_action
+    from envs.panda.scripted import scripted_waypoints
+
     if axis not in AXES:
         raise ValueError(f"axis must be one of {', '.join(AXES)}, got {axis!r}")
     obs, _ = env.reset(seed=seed)
@@ -62,6 +67,9 @@ def descent_episode(env: PandaPickPlaceWallIKEnv, seed: int, closed: bool, dz: f
                     noise: np.ndarray) -> dict:
     """One episode: above the cube with the gripper closed (``closed``) or open, down to the scripted grasp's
     position raised by ``dz`` metres and close, then that pose raised by ``lift`` plus ``noise``."""
+    from envs.panda.scene import ik_action
+    from envs.panda.scripted import scripted_waypoints
+
     obs, _ = env.reset(seed=seed)
     (above, yaw0, _), (grasp, yaw, _) = scripted_waypoints(obs)[:2]
     env.step(ik_action(above, yaw=yaw0, gripper_open=not closed))
@@ -101,6 +109,8 @@ def _sweep(ctx, cases: list[tuple], episode) -> int:
     env (episode k reset with seed 1000·seed + k), the lifting move's noise of std ``params.noise`` drawn from
     one generator per case, seeded alike, so that every case sees the same draws; one curve row per episode.
     Returns the episodes per case."""
+    from envs.panda.pick_place import PandaPickPlaceWallIKEnv
+
     episodes, lift = _episodes_and_lift(ctx)
     std = noise_std(ctx.params.get("noise", 0.0))
     env = PandaPickPlaceWallIKEnv(**ctx.dataset)
