@@ -422,15 +422,22 @@ def test_figures_follow_the_staged_reading_where_its_claim_arms_have_records(tmp
     cfg = copy.deepcopy(load_chapter("ch4"))
     ctx = ReportContext("ch4", "medium", tmp_path, cfg, {}, tmp_path / "out")
     assert common.reading(ctx) == "shaped" and common.figure_pairs(ctx) == common.FIGURE_PAIRS
-    src = next(d for d in sorted((ROOT / "results" / "medium" / "ch4" / "ppo_ik").iterdir()) if (d / "summary.json").exists())
-    dst = tmp_path / "medium" / "ch4" / "ppo_ik_staged" / src.name
-    shutil.copytree(src, dst, ignore=shutil.ignore_patterns("*.zip", "*.pkl", "checkpoint"))
-    for name in ("job.json", "summary.json"):
-        (dst / name).write_text(json.dumps({**json.loads((dst / name).read_text()), "experiment": "ppo_ik_staged"}))
-    assert common.reading(ctx) == "shaped"  # a record of an experiment the config does not define is not a reading
-    cfg["experiments"]["ppo_ik_staged"] = copy.deepcopy(cfg["experiments"]["ppo_ik"])
-    # the harness reads only the current jobs' folders of the chapter's real config, which lacks this experiment
+    def stage(first: str, staged: str) -> None:  # a copy of a first-reading record as a staged arm's record
+        src = next(d for d in sorted((ROOT / "results" / "medium" / "ch4" / first).iterdir()) if (d / "summary.json").exists())
+        dst = tmp_path / "medium" / "ch4" / staged / src.name
+        shutil.copytree(src, dst, ignore=shutil.ignore_patterns("*.zip", "*.pkl", "checkpoint"))
+        for name in ("job.json", "summary.json"):
+            (dst / name).write_text(json.dumps({**json.loads((dst / name).read_text()), "experiment": staged}))
+
+    stage("ppo_ik", "ppo_ik_staged")
+    assert common.reading(ctx) == "shaped"  # a record whose config the profile does not define is not a reading
+    # the harness reads only the current jobs' folders of the chapter's real config: let it read every folder
     monkeypatch.setattr("harness.aggregate.current_job_folders", lambda profile, chapter: None)
+    assert common.reading(ctx) == "shaped"  # one staged arm of four: the first reading's figures stay
+    for (first_j, first_i), (staged_j, staged_i) in zip(common.FIGURE_PAIRS.values(), common.STAGED_PAIRS.values()):
+        for first, staged in ((first_j, staged_j), (first_i, staged_i)):
+            if staged != "ppo_ik_staged":
+                stage(first, staged)
     assert common.reading(ctx) == "staged"
     assert common.figure_pairs(ctx) == common.STAGED_PAIRS and common.reward_pair(ctx) == ("reward_naive", "ppo_ik_staged")
 

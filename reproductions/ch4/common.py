@@ -61,12 +61,13 @@ READING_TEXT = {
 
 def reading(ctx: ReportContext) -> str:
     """The reading the figures of this profile are drawn on: ``"staged"`` where the profile defines its claim
-    arms and some of them have complete records, else ``"shaped"``."""
+    arms and every one of them has complete records (so that no figure or verdict of the first reading is
+    dropped before the new one can be drawn on both sides of each comparison), else ``"shaped"``."""
     defined = [e for pair in STAGED_PAIRS.values() for e in pair if e in ctx.cfg["experiments"]
                and ctx.profile in (ctx.cfg["experiments"][e].get("profiles") or {})]
     if defined:
         cur = load_curves(ctx.results_root, ctx.profile, ctx.chapter, complete_only=True)
-        if not cur.empty and cur["experiment"].isin(defined).any():
+        if not cur.empty and set(defined) <= set(cur["experiment"]):
             return "staged"
     return "shaped"
 
