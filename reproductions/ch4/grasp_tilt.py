@@ -33,61 +33,51 @@ def _tilts(value) -> list[float]:
     return [float(t) for t in value]
 
 
-def tilted_episode(env: PandaPickPlaceWallIKEnv, seed: int, axis: str, tilt_deg: float, lift: float,
-                   noise: np.ndarray) -> dict:
-    """One episode: above the cube, down to the scripted grasp with ``axis`` tilted by ``tilt_deg`` and close,
-    then the same pose raised by ``lift`` metres plus ``noise`` (action units, one value per dimension)."""
+def _grip_and_lift(env: PandaPickPlaceWallIKEnv, seed: int, open_above: bool, dz: float, lift: float,
+                   noise: np.ndarray, roll: float = math.pi, pitch: float = 0.0) -> dict:
+    """The episode both tasks share: above the cube (gripper open or closed), down to the scripted grasp's
+    position raised by ``dz`` and close, then that pose raised by ``lift`` plus ``noise`` (action units),
+    every move with the given roll and pitch. Whether the grip stage was reached, the cube held after the
+    lift, a move ended in a violation, and the lifting move's reward."""
     from envs.panda.scene import ik_action
     from envs.panda.scripted import scripted_waypoints
 
-    if axis not in AXES:
-        raise ValueError(f"axis must be one of {', '.join(AXES)}, got {axis!r}")
     obs, _ = env.reset(seed=seed)
     (above, yaw0, _), (grasp, yaw, _) = scripted_waypoints(obs)[:2]
-    t = math.radians(tilt_deg)
-    roll, pitch = (math.pi + t, 0.0) if axis == "roll" else (math.pi, t)
-    env.step(ik_action(above, yaw=yaw0, gripper_open=True, roll=roll, pitch=pitch))
-    _, _, term, _, info = env.step(ik_action(grasp, yaw=yaw, gripper_open=False, roll=roll, pitch=pitch))
+    env.step(ik_action(above, yaw=yaw0, gripper_open=open_above, roll=roll, pitch=pitch))
+    target = grasp + np.array([0.0, 0.0, dz])
+    _, _, term, _, info = env.step(ik_action(target, yaw=yaw, gripper_open=False, roll=roll, pitch=pitch))
     u = env.unwrapped
-    gripped = not term and u._stage(False, False, u._cube_held()) == "grip"
-    row = {"axis": axis, "tilt_deg": tilt_deg, "gripped": gripped, "held": False, "violation": False,
-           "lift_reward": float("nan")}
+    row = {"gripped": not term and u._stage(False, False, u._cube_held()) == "grip", "held": False,
+           "violation": False, "lift_reward": float("nan")}
     if term:
         row["violation"] = info.get("termination") in VIOLATIONS
         return row
-    a = ik_action(grasp + np.array([0.0, 0.0, lift]), yaw=yaw, gripper_open=False, roll=roll, pitch=pitch) + noise
+    a = ik_action(target + np.array([0.0, 0.0, lift]), yaw=yaw, gripper_open=False, roll=roll, pitch=pitch) + noise
     _, reward, _, _, info = env.step(np.clip(a, -1.0, 1.0))
     row["violation"] = info.get("termination") in VIOLATIONS
     row["held"] = not row["violation"] and bool(u._cube_held())
     row["lift_reward"] = float(reward)
     return row
+
+
+def tilted_episode(env: PandaPickPlaceWallIKEnv, seed: int, axis: str, tilt_deg: float, lift: float,
+                   noise: np.ndarray) -> dict:
+    """One episode: above the cube, down to the scripted grasp with ``axis`` tilted by ``tilt_deg`` and close,
+    then the same pose raised by ``lift`` metres plus ``noise`` (action units, one value per dimension)."""
+    if axis not in AXES:
+        raise ValueError(f"axis must be one of {', '.join(AXES)}, got {axis!r}")
+    t = math.radians(tilt_deg)
+    roll, pitch = (math.pi + t, 0.0) if axis == "roll" else (math.pi, t)
+    return {"axis": axis, "tilt_deg": tilt_deg, **_grip_and_lift(env, seed, True, 0.0, lift, noise, roll, pitch)}
 
 
 def descent_episode(env: PandaPickPlaceWallIKEnv, seed: int, closed: bool, dz: float, lift: float,
                     noise: np.ndarray) -> dict:
     """One episode: above the cube with the gripper closed (``closed``) or open, down to the scripted grasp's
     position raised by ``dz`` metres and close, then that pose raised by ``lift`` plus ``noise``."""
-    from envs.panda.scene import ik_action
-    from envs.panda.scripted import scripted_waypoints
-
-    obs, _ = env.reset(seed=seed)
-    (above, yaw0, _), (grasp, yaw, _) = scripted_waypoints(obs)[:2]
-    env.step(ik_action(above, yaw=yaw0, gripper_open=not closed))
-    target = grasp + np.array([0.0, 0.0, dz])
-    _, _, term, _, info = env.step(ik_action(target, yaw=yaw, gripper_open=False))
-    u = env.unwrapped
-    row = {"closed_descent": bool(closed), "dz_cm": round(100 * dz, 3), "gripped": False, "held": False,
-           "violation": False, "lift_reward": float("nan")}
-    if term:
-        row["violation"] = info.get("termination") in VIOLATIONS
-        return row
-    row["gripped"] = u._stage(False, False, u._cube_held()) == "grip"
-    a = ik_action(target + np.array([0.0, 0.0, lift]), yaw=yaw, gripper_open=False) + noise
-    _, reward, _, _, info = env.step(np.clip(a, -1.0, 1.0))
-    row["violation"] = info.get("termination") in VIOLATIONS
-    row["held"] = not row["violation"] and bool(u._cube_held())
-    row["lift_reward"] = float(reward)
-    return row
+    return {"closed_descent": bool(closed), "dz_cm": round(100 * dz, 3),
+            **_grip_and_lift(env, seed, not closed, dz, lift, noise)}
 
 
 def descent_sweep(ctx) -> dict:
