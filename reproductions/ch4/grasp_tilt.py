@@ -12,7 +12,6 @@ descent (closed fingers pressed onto the cube's top) or open, at heights above t
 from __future__ import annotations
 
 import math
-
 from typing import TYPE_CHECKING
 
 import numpy as np
