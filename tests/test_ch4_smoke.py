@@ -192,7 +192,8 @@ def test_profiles_are_sized_and_estimated():
 
     cfg = load_chapter("ch4")
     for name, exp in cfg["experiments"].items():
-        if name == "why_false_grip":  # the claim arm's first run (seed 0), kept as H9's evidence when the arm moved
+        if name in ("why_false_grip", "why_one_hour"):  # a claim arm's first run (seed 0), kept as H9's or H10's
+            # evidence when the arm moved
             assert set(exp["profiles"]) == {"smoke", "medium"}
             assert [j.seed for j in resolve_jobs(cfg, name, "medium")] == [0]
             continue

@@ -204,8 +204,8 @@ def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_read
     md = why_no_learning.section(ReportContext("ch4", "smoke", tmp_path, cfg, {}, tmp_path))
     assert "## Why no agent learns the task" in md
     assert "under the staged reward it holds on every start: **confirmed**" in md
-    # eight training arms, the scripted-noise half of H2, H6 and its fix, H8 and H9
-    assert md.count("**not run yet**") == 13
+    # eight training arms, the scripted-noise half of H2, H6 and its fix, H8, H9 and H10
+    assert md.count("**not run yet**") == 14
     assert "`crash_tray_rim`" in md and "the order breaks" in md
 
 
@@ -545,3 +545,69 @@ def test_false_grip_text_reads_the_plateau_and_the_first_lift():
     text = false_grip_text(cur)
     assert "from 2,000 moves" in text and "first lift at 4,000 moves" in text and "lift rate 67 %" in text
     assert false_grip_text(pd.DataFrame()) == "not run yet"
+
+
+# ---------------------------------------------------------------- H10: the release
+def _release_to_touching(env, seed=0):
+    """The scripted carry to above the tray, then a release with the gripper pitched 15 degrees from 8 cm above the
+    scripted release position; returns the release move's reward and termination."""
+    from envs.panda.scene import ik_action
+    from envs.panda.scripted import scripted_waypoints
+
+    env.reset(seed=seed)
+    for k in range(5):
+        xyz, yaw, open_ = scripted_waypoints(env.euler_observation())[k]
+        env.step(ik_action(xyz, yaw=yaw, gripper_open=open_))
+    assert env._cube_held()
+    release, yaw, _ = scripted_waypoints(env.euler_observation())[5]
+    _, reward, _, _, info = env.step(ik_action(release + np.array([0.0, 0.0, 0.08]), yaw=yaw, gripper_open=True,
+                                               pitch=math.radians(15.0)))
+    return reward, info["termination"]
+
+
+@pytest.mark.parametrize("place", [None, 8.5])
+def test_a_release_in_the_tray_short_of_success_is_the_placed_stage_only_where_it_is_set(place):
+    """H10: the cube released inside the tray but not yet at rest and untouched is the reach stage without a placed
+    stage (the release takes the carry stage's value back) and the placed stage with one (the release pays)."""
+    kwargs = {"reward": "staged", "observation": "relative", "start_region": 0.0, "grip_check": "between"}
+    env = PandaPickPlaceWallIKEnv(**kwargs, **({"staged": {"place": place}} if place else {}))
+    try:
+        reward, termination = _release_to_touching(env)
+        assert termination is None and env._cube_inside_tray() and not env._cube_in_tray()
+        stage = env._stage(False, False, env._cube_held())
+        assert stage == ("placed" if place else "reach")
+        assert reward < -3.0 if place is None else reward > 0.0
+        # the potential after the release: the placed stage's value, else the reach stage's (at most its weight)
+        assert env._potential == place if place else env._potential <= env.staged.reach
+    finally:
+        env.close()
+
+
+def test_placed_stage_is_off_by_default_and_checked():
+    assert StagedReward().place is None and PandaPickPlaceWallIKEnv(reward="staged").staged.place is None
+    with pytest.raises(ValueError, match="between carry and success"):
+        StagedReward(place=6.0)
+    with pytest.raises(ValueError, match="between carry and success"):
+        StagedReward(place=10.0)
+    with pytest.raises(ValueError, match="needs StagedReward.place"):
+        StagedReward().potential("placed")
+    assert StagedReward(place=8.5).potential("placed") == 8.5
+
+
+def test_release_rule():
+    from reproductions.ch4.why_no_learning import release_outcome
+
+    def rows(env, cases):
+        return pd.DataFrame([{"env": env, "pitch_deg": t, "dz_cm": h, "inside": str(i), "release_success": str(s),
+                              "release_reward": r, "up_success": str(not s)} for (t, h), (i, s, r) in cases.items()])
+
+    cliff = rows("base", {(15.0, 8.0): (True, False, -4.5), (0.0, 0.0): (True, True, 1.5)})
+    pays = rows("placed", {(15.0, 8.0): (True, False, 3.2), (0.0, 0.0): (True, True, 4.2)})
+    outcome, lines = release_outcome(pd.concat([cliff, pays]), {"placed"})
+    assert outcome == "**confirmed**" and "| pitch +15°, +8 cm | 100 % | 0 % | -4.50 | 3.20 | 100 % |" in "\n".join(lines)
+    at_once = rows("base", {(15.0, 8.0): (True, True, 1.0), (0.0, 0.0): (True, True, 1.5)})
+    assert release_outcome(pd.concat([at_once, pays]), {"placed"})[0] == "**ruled out**"
+    still_loses = rows("placed", {(15.0, 8.0): (True, False, -1.0), (0.0, 0.0): (True, True, 4.2)})
+    assert release_outcome(pd.concat([cliff, still_loses]), {"placed"})[0] == "**not resolved**"
+    assert release_outcome(cliff, {"placed"})[0].startswith("**not resolved**")
+    assert release_outcome(pd.DataFrame(), {"placed"})[0] == "**not run yet**"

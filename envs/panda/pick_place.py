@@ -463,6 +463,8 @@ class _PandaPickPlaceScene(SceneQueries, gym.Env):
             return "success"
         if held:
             return "held"
+        if self.staged.place is not None and self._gripper_open and self._cube_inside_tray():
+            return "placed"
         return "grip" if not self._gripper_open and self.grasp_flag() else "reach"
 
     def _staged_terms(self, violation: bool, success: bool, path_length: float, held: bool, d_tcp_cube: float,

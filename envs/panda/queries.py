@@ -78,12 +78,18 @@ class SceneQueries:
         left, right = self._fingers_touch_cube()
         return left and right and self._cube_pose()[0][2] > TABLE_TOP + CUBE_HALF + 0.01
 
-    def _cube_in_tray(self) -> bool:
+    def _cube_inside_tray(self) -> bool:
+        """The cube's centre within the tray floor and below its rim, moving or not, touched or not."""
         pos, _ = self._cube_pose()
+        return bool(np.all(np.abs(pos[:2] - TRAY_CENTER[:2]) <= TRAY_INNER_HALF) and pos[2] < TRAY_CENTER[2] + TRAY_RIM)
+
+    def _cube_in_tray(self) -> bool:
+        """Success: the cube inside the tray, at rest (slower than 5 cm/s), no finger touching it."""
+        if not self._cube_inside_tray():
+            return False
         vel, _ = pybullet.getBaseVelocity(self._cube, physicsClientId=self._cid)
-        inside = np.all(np.abs(pos[:2] - TRAY_CENTER[:2]) <= TRAY_INNER_HALF) and pos[2] < TRAY_CENTER[2] + TRAY_RIM
         left, right = self._fingers_touch_cube()
-        return bool(inside and np.linalg.norm(vel) < 0.05 and not (left or right))
+        return bool(np.linalg.norm(vel) < 0.05 and not (left or right))
 
     def _cube_dropped(self) -> bool:
         return self._cube_pose()[0][2] < TABLE_TOP - 0.1

@@ -10,7 +10,7 @@ terms: progress of the TCP towards the cube and (off by default) of its alignmen
 the cube is not held, progress of the cube towards the tray while it is held (in a straight line, or
 optionally along the shortest path over the wall), and (off by default) the episode's progress taken
 back when a move ends in a violation. ``"staged"`` (:class:`StagedReward`, issue 37's H3): the change
-of a stage potential (reach, grip, held and carried over the wall, success) less costs, a crash ending
+of a stage potential (reach, grip, held and carried over the wall, optionally placed, success) less costs, a crash ending
 in potential 0 and a collision penalty.
 
 Section 4.4 names four kinds of sub-reward: costs, "critical" rewards (collisions, harsher early
@@ -173,6 +173,11 @@ class StagedReward:
     - held (gripped and off the table): from ``lift`` up to ``carry`` as the cube's distance to the tray,
       measured along the shortest path over the wall (:func:`transport_distance`, ``"over_wall"``),
       shrinks from its value at the episode's start to 0: ``lift + (carry - lift) * clip(1 - D / D0, 0, 1)``;
+    - placed (issue 37's H10; only where ``place`` is set): the gripper open and the cube inside the tray
+      (its centre within the floor, below the rim) but not yet the success state, because a finger still
+      touches it or it still moves: ``place``. Without it (``place=None``, the default, as the first
+      staged records were made) such a state is in the reach stage, so releasing the cube in the tray
+      takes back the carry stage's value until a later move leaves it at rest and untouched;
     - the success state: ``success``.
 
     A move is paid ``Φ(after) - Φ(before) - move_cost - effort_cost * (joint path length [rad])``, so an
@@ -185,7 +190,8 @@ class StagedReward:
     ``collision_late > move_cost * 8``, the IK env's move budget). This is potential-based shaping (Ng,
     Harada and Russell 1999) of the sparse reward "success minus collision".
 
-    Checks: every field a finite number >= 0, ``reach < grip < lift <= carry < success``.
+    Checks: every field a finite number >= 0 (``place`` may be None), ``reach < grip < lift <= carry <
+    success`` and, where set, ``carry < place < success``.
     """
 
     move_cost: float = 0.1
@@ -198,22 +204,29 @@ class StagedReward:
     lift: float = 3.0
     carry: float = 7.0
     success: float = 10.0
+    place: float | None = None
 
     def __post_init__(self):
         for name in self.__dataclass_fields__:
             value = getattr(self, name)
+            if name == "place" and value is None:
+                continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise ValueError(f"StagedReward.{name} must be a finite number >= 0, got {value!r}")
             object.__setattr__(self, name, float(value))
         if not self.reach < self.grip < self.lift <= self.carry < self.success:
             raise ValueError(f"StagedReward's stage values must rise with the stage, reach < grip < lift <= carry < "
                              f"success; got {self.reach}, {self.grip}, {self.lift}, {self.carry}, {self.success}")
+        if self.place is not None and not self.carry < self.place < self.success:
+            raise ValueError(f"StagedReward.place must lie between carry and success ({self.carry} < place < "
+                             f"{self.success}), got {self.place}")
         if min(self.collision_early, self.collision_late) <= 8 * self.move_cost:
             raise ValueError(f"StagedReward's collision penalties ({self.collision_early}, {self.collision_late}) must "
                              f"exceed 8 moves' cost (8 x {self.move_cost}), or a crash could save more than it costs")
 
     def potential(self, stage: str, d_tcp_cube: float = 0.0, transport: float = 0.0, transport_start: float = 1.0) -> float:
-        """Φ of a state in ``stage`` (``"reach"``, ``"grip"``, ``"held"``, ``"success"`` or ``"violation"``)."""
+        """Φ of a state in ``stage`` (``"reach"``, ``"grip"``, ``"held"``, ``"placed"``, ``"success"`` or
+        ``"violation"``)."""
         if stage == "reach":
             return self.reach * (1.0 - math.tanh(self.reach_scale * d_tcp_cube))
         if stage == "grip":
@@ -221,11 +234,15 @@ class StagedReward:
         if stage == "held":
             share = 1.0 - transport / transport_start if transport_start > 0 else 1.0
             return self.lift + (self.carry - self.lift) * min(1.0, max(0.0, share))
+        if stage == "placed":
+            if self.place is None:
+                raise ValueError("stage 'placed' needs StagedReward.place (None: this reward has no placed stage)")
+            return self.place
         if stage == "success":
             return self.success
         if stage == "violation":
             return 0.0
-        raise ValueError(f"unknown stage {stage!r}; accepted: reach, grip, held, success, violation")
+        raise ValueError(f"unknown stage {stage!r}; accepted: reach, grip, held, placed, success, violation")
 
 
 def reward_weights(cls: type, value, name: str):

@@ -52,8 +52,8 @@ REWARD_PAIR = ("reward_naive", "ppo_ik")
 STAGED_PAIRS = {"Fig 4.3": ("ppo_joint_staged", "ppo_ik_staged"), "Fig 4.4": ("td3_joint_staged", "td3_ik_staged")}
 READINGS = {"staged": STAGED_PAIRS, "shaped": FIGURE_PAIRS}
 READING_TEXT = {
-    "staged": "the staged reward, the relative observation, quiet exploration and a grip only with the cube between "
-              "the fingers (the fixes of \"Why no agent learns the task\"; the claim arms' first reading, the shaped "
+    "staged": "the staged reward with a placed stage, the relative observation, quiet exploration and a grip only "
+              "with the cube between the fingers (the fixes of \"Why no agent learns the task\"; the claim arms' first reading, the shaped "
               "reward, is that section's baseline)",
     "shaped": "the shaped reward of Section 4.4 with the search's weights",
 }

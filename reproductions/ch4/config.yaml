@@ -108,6 +108,16 @@ envs:
     label: joint control, staged reward, fixed start, relative observation, grip between the fingers
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
     kwargs: {reward: staged, start_region: 0.0, observation: relative, staged: {move_cost: 0.002}, grip_check: between}
+  # H10's fix: a placed stage (envs.panda.reward.StagedReward.place) between the carry stage (7) and success
+  # (10): the gripper open with the cube inside the tray, a finger still touching it or the cube still moving
+  PandaPickPlaceWallIK-staged-fixed-relative-between-place-v0:
+    label: RL-IK, staged reward with a placed stage, fixed start, relative observation, grip between the fingers
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
+    kwargs: {reward: staged, start_region: 0.0, observation: relative, grip_check: between, staged: {place: 8.5}}
+  PandaPickPlaceWall-staged-fixed-relative-between-place-v0:
+    label: joint control, staged reward with a placed stage, fixed start, relative observation, grip between the fingers
+    entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
+    kwargs: {reward: staged, start_region: 0.0, observation: relative, staged: {move_cost: 0.002, place: 8.5}, grip_check: between}
   # H4, a separate reading and a departure from the thesis (never a default): half of the training resets
   # start from the scripted grasp (cube held and lifted after three moves); the experiment's eval_env_kwargs
   # set grasped_start back to 0, so every evaluation starts where the task starts.
@@ -239,6 +249,15 @@ algorithms:
              noise: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37]}
   # Not a learner (issue 37's H8): the scripted grasp closed with its roll or pitch tilted off top-down, then
   # a 5 cm lift with the quiet exploration noise on the lifting move
+  release_quiet:
+    entry: reproductions.ch4.release:release_sweep
+    label: scripted carry, then a release in the tray under quiet noise
+    source: >-
+      Not in the thesis: the scripted solution's first five moves (envs.panda.scripted), then the release move to
+      the scripted release position raised by dz with the gripper's pitch tilted by a signed angle and the gripper
+      opened, with Gaussian noise of the quiet std on that move, then a move straight up with the gripper open.
+    params: {pitch: [0.0, 5.0, 10.0, 15.0], dz_cm: [0.0, 3.0, 8.0], episodes: 20,
+             noise: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37]}
   tilt_quiet:
     entry: reproductions.ch4.grasp_tilt:tilt_sweep
     label: tilted grasp, then a lift under quiet noise
@@ -842,6 +861,31 @@ experiments:
       smoke: {seeds: 1, params: {descent_quiet: {dz_cm: [1.5], episodes: 1}}, estimated_seconds: 5}
       medium: {seeds: [200], estimated_seconds: 60}
 
+  # H10, the release cliff. Found by an unrecorded probe: ppo_ik_staged's seed 0 (grip fix), trained on from its
+  # final model (147,456 moves) for another 120k moves, rose from return 4.02 to about 5.5 (the carry stage's
+  # ceiling) and stayed there: its policy ends every episode holding the cube low inside the tray, the gripper
+  # pitched about 13 degrees. Opened there, one finger stays on the cube, so the success state (at rest, no finger
+  # touching) is not reached, and the staged reward puts the open gripper with the cube in the tray in the reach
+  # stage (Phi about 1): the release move pays about -5.9 where holding pays -0.1, and success (+10) pays only
+  # if a later move leaves the cube untouched (opened a move earlier and then moved up, the same policy succeeds,
+  # return 8.6). Hypothesis: from the carry plateau the release is a cliff, not a step. Test (no learner):
+  # release_quiet on the fixed start, on the claim arms' env and on the same env with a placed stage (place 8.5,
+  # between carry 7 and success 10), the same seeds and noise draws. Rule: "confirmed" if on the claim arms' env
+  # some case leaves the cube inside the tray after the release move in >= 80 % of the episodes, reaches success
+  # in that move in <= 20 %, and its release move's mean reward is below -3 (most of the carry stage's value taken
+  # back), while on the placed-stage env the same case's mean release reward is above 0; "ruled out" if on the
+  # claim arms' env every case that leaves the cube inside the tray in >= 80 % reaches success in the release move
+  # in >= 80 % (the release pays at once); else "not resolved".
+  why_release:
+    kind: task
+    description: "Issue 37 H10: the scripted carry, then a release in the tray (pitch tilted, heights) under quiet noise, without and with a placed stage: does releasing the cube pay?"
+    algorithms: [release_quiet]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-v0, PandaPickPlaceWallIK-staged-fixed-relative-between-place-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {seeds: 1, params: {release_quiet: {pitch: [0.0, 15.0], dz_cm: [0.0], episodes: 1}}, estimated_seconds: 10}
+      medium: {seeds: [200], estimated_seconds: 180}
+
   # H9 (b): the PPO-IK claim arm's first run, made before H9 was found, on the touch check (the grip check the
   # records before it used): ppo_ik_staged's medium definition then, unchanged (same config, same hash), its
   # seed 0 moved here from ppo_ik_staged when that arm moved to H9's fix. No rule was set before it ran: the
@@ -857,6 +901,20 @@ experiments:
       medium: {<<: *quick, seeds: [0], n_eval_episodes: 10, total_timesteps: 147456, eval_freq: 9216, checkpoint_freq: 18432,
                hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 40}}
 
+  # H10 (b): the PPO-IK claim arm's first run with H9's fix, at the first arms' hour: ppo_ik_staged's medium
+  # definition then, unchanged (same config, same hash), its seed 0 moved here from ppo_ik_staged when that arm
+  # moved to H10's fix. No rule was set before it ran: the report shows when it first lifts and where it ends.
+  why_one_hour:
+    kind: rl
+    description: "Issue 37 H10 (b): the PPO-IK claim arm's first run (seed 0) with the grip fix, before the placed stage, at the first arms' hour"
+    algorithms: [ppo_ik_t25]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-v0]
+    thesis_ids: ["Fig 4.3"]
+    profiles:
+      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
+      medium: {<<: *quick, seeds: [0], n_eval_episodes: 10, total_timesteps: 147456, eval_freq: 9216, checkpoint_freq: 18432,
+               hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 40}}
+
   # ---------------------------------------------------------------------------------------------------
   # The claim arms on issue 37's reading (medium only): the faithful fixes the root-cause section found, for
   # every variant alike, each variant otherwise with its search's best setting as the first claim arms above:
@@ -866,14 +924,15 @@ experiments:
   # and pitch, 0.135 on yaw, 0.37 on the gripper; the first arms' 0.36 on every dimension crashes 83 % of
   # the zero action's episodes), and a grip only with the cube between the fingers (H9: closed fingers pressed
   # onto the cube's top counted as a grip, and the first run of ppo_ik_staged sat on that false grip from 37k to
-  # 110k moves; that run is why_false_grip's). The joint-control arms keep their searches' exploration
+  # 110k moves; that run is why_false_grip's), and a placed stage (H10: releasing the cube in the tray short of the
+  # success state took back the carry stage's value; the first run with H9's fix is why_one_hour's). The joint-control arms keep their searches' exploration
   # (joint-space noise, for which no per-dimension reading was tested). Budgets as the first arms', PPO at least
   # PPO-IK's wall-clock time. The report's figures follow this reading once its records exist (common.reading).
   ppo_ik_staged:
     kind: rl
-    description: "PPO-IK claim arm on issue 37's reading: ppo_ik_t25, staged reward, relative observation, quiet exploration, no VecNormalize, grip between the fingers (Fig 4.3, smoothness, terminations)"
+    description: "PPO-IK claim arm on issue 37's reading: ppo_ik_t25, staged reward, relative observation, quiet exploration, no VecNormalize, grip between the fingers, placed stage (Fig 4.3, smoothness, terminations)"
     algorithms: [ppo_ik_t25]
-    envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-v0]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-place-v0]
     thesis_ids: ["Fig 4.3", "Smoothness", "Terminations"]
     profiles:
       smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
@@ -883,9 +942,9 @@ experiments:
                hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 40}}
   ppo_joint_staged:
     kind: rl
-    description: "PPO claim arm on issue 37's reading: ppo_joint_t27, staged reward, relative observation, no VecNormalize, grip between the fingers (Fig 4.3, smoothness)"
+    description: "PPO claim arm on issue 37's reading: ppo_joint_t27, staged reward, relative observation, no VecNormalize, grip between the fingers, placed stage (Fig 4.3, smoothness)"
     algorithms: [ppo_joint_t27]
-    envs: [PandaPickPlaceWall-staged-fixed-relative-between-v0]
+    envs: [PandaPickPlaceWall-staged-fixed-relative-between-place-v0]
     thesis_ids: ["Fig 4.3", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [ppo_joint_t27], hyperparams: {ppo_joint_t27: {n_steps: 128, batch_size: 64, n_epochs: 2}}, normalize: {ppo_joint_t27: {norm_obs: false}}}
@@ -893,9 +952,9 @@ experiments:
                normalize: {ppo_joint_t27: {norm_obs: false}}, estimated_steps_per_s: {ppo_joint_t27: 270}}
   td3_ik_staged:
     kind: rl
-    description: "TD3-IK claim arm on issue 37's reading: td3_ik_t01, staged reward, relative observation, quiet exploration noise, grip between the fingers (Fig 4.4, smoothness)"
+    description: "TD3-IK claim arm on issue 37's reading: td3_ik_t01, staged reward, relative observation, quiet exploration noise, grip between the fingers, placed stage (Fig 4.4, smoothness)"
     algorithms: [td3_ik_t01]
-    envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-v0]
+    envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-place-v0]
     thesis_ids: ["Fig 4.4", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_ik, algorithms: [td3_ik_t01], hyperparams: {td3_ik_t01: {learning_starts: 8, batch_size: 8, action_noise: &quiet_noise {type: normal, sigma: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37]}}}}
@@ -905,9 +964,9 @@ experiments:
                hyperparams: {td3_ik_t01: {action_noise: *quiet_noise}}, estimated_steps_per_s: {td3_ik_t01: 18}}
   td3_joint_staged:
     kind: rl
-    description: "TD3 claim arm on issue 37's reading: td3_joint_t17, staged reward, relative observation, no VecNormalize, grip between the fingers (Fig 4.4, smoothness)"
+    description: "TD3 claim arm on issue 37's reading: td3_joint_t17, staged reward, relative observation, no VecNormalize, grip between the fingers, placed stage (Fig 4.4, smoothness)"
     algorithms: [td3_joint_t17]
-    envs: [PandaPickPlaceWall-staged-fixed-relative-between-v0]
+    envs: [PandaPickPlaceWall-staged-fixed-relative-between-place-v0]
     thesis_ids: ["Fig 4.4", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [td3_joint_t17], hyperparams: {td3_joint_t17: {learning_starts: 128, batch_size: 32}}, normalize: {td3_joint_t17: {norm_obs: false}}}

@@ -36,7 +36,7 @@ ARMS = [
 ]
 #: every experiment of the section (smoke and medium profiles only, on seeds no reported run uses)
 EXPERIMENTS = tuple(a[0] for a in ARMS) + ("why_noise_dims", "reward_order", "why_landscape", "why_grasp_tilt",
-                                                "why_closed_descent", "why_false_grip")
+                                                "why_closed_descent", "why_false_grip", "why_release")
 #: H6's rule compares these blends (the first step from the zero action) under this noise and reward
 LANDSCAPE_STEP = (0.0, 0.25)
 LANDSCAPE_NOISE = "blend_perdim"
@@ -397,6 +397,59 @@ def descent_outcome(cur: pd.DataFrame) -> tuple[str, list[str]]:
                      table]
 
 
+#: H10's rule: a release move paying less than this takes back most of the carry stage's value (7)
+RELEASE_CLIFF = -3.0
+
+
+def placed_envs(cfg: dict) -> set[str]:
+    """The env ids of a chapter config whose staged reward has a placed stage (``staged.place`` set)."""
+    return {e for e, d in cfg["envs"].items() if ((d.get("kwargs") or {}).get("staged") or {}).get("place") is not None}
+
+
+def release_outcome(cur: pd.DataFrame, placed: set[str]) -> tuple[str, list[str]]:
+    """H10's rule (config.yaml, before the run) on ``why_release``'s episodes, the claim arms' env against the same
+    env with a placed stage (the env ids in ``placed``): (outcome, table lines)."""
+    if cur.empty:
+        return "**not run yet**", []
+    cur = _flags(cur, ("inside", "release_success", "up_success"))
+    place = cur["env"].isin(placed)
+    keys = ["pitch_deg", "dz_cm"]
+    agg = {"inside": "mean", "release_success": "mean", "release_reward": "mean", "up_success": "mean"}
+    base = cur[~place].groupby(keys).agg(agg)
+    with_place = cur[place].groupby(keys)["release_reward"].mean()
+    if base.empty or with_place.empty:
+        return "**not resolved** (needs both envs' episodes)", []
+    inside = base[base["inside"] >= 0.8]
+    cliff = inside[(inside["release_success"] <= 0.2) & (inside["release_reward"] < RELEASE_CLIFF)]
+    if any(k in with_place.index and with_place[k] > 0 for k in cliff.index):
+        outcome = "**confirmed**"
+    elif not inside.empty and (inside["release_success"] >= 0.8).all():
+        outcome = "**ruled out**"
+    else:
+        outcome = "**not resolved**"
+    rows = [[f"pitch {t:+g}°, +{h:g} cm", _pct(r["inside"]), _pct(r["release_success"]), _num(r["release_reward"]),
+             _num(with_place.get((t, h), float("nan"))), _pct(r["up_success"])] for (t, h), r in base.iterrows()]
+    table = md_table(["H10: release case", "cube inside the tray after the release", "success in the release move",
+                      "release move's reward, claim arms' env", "release move's reward, placed stage (8.5)",
+                      "success only in the move up after it"], rows)
+    return outcome, ["", "H10's cases (heights above the scripted release position), mean over the episodes:", "",
+                     table]
+
+
+def one_hour_text(cur: pd.DataFrame) -> str:
+    """H10 (b), read from ``why_one_hour``'s run (no rule): where the claim arm stood after its hour."""
+    if cur.empty:
+        return "not run yet"
+    parts = []
+    for seed, run in cur.groupby("seed"):
+        lift = first_lift_moves(run)
+        a = arm_stats(run)
+        parts.append(f"seed {seed}: first lift at " + (f"{lift[0]:,} moves" if lift else "no evaluation")
+                     + f"; over its last 3 evaluations of {a['moves']:,} moves lift rate {_pct(a['lift_last'])}, "
+                     f"return {_num(a['return_last'])}, best success {_pct(a['best_success'])}")
+    return "; ".join(parts)
+
+
 GRIP_RETURN = 0.9  # an evaluation return at or above this under the staged reward reaches at least the grip stage
 
 
@@ -465,8 +518,8 @@ def claim_arm_lines(ctx: ReportContext) -> list[str]:
                   "the medium profile runs the 5)")
     return ["", "### The claim arms on this reading", "",
             "The fixes this section confirmed, for every variant alike: the staged reward (H3), the relative "
-            "observation (H1), no VecNormalize (H7), a grip only with the cube between the fingers (H9) and, on the "
-            "IK env, quiet exploration (H6, H2); each variant "
+            "observation (H1), no VecNormalize (H7), a grip only with the cube between the fingers (H9), a placed stage "
+            "(H10) and, on the IK env, quiet exploration (H6, H2); each variant "
             "otherwise with its search's best setting, as the first claim arms. Figures 4.3/4.4, the smoothness and "
             f"the terminations are drawn from them once they have records. The target, fixed before their runs: PPO-IK's evaluation success rate reaches {common.SOLVED} in some evaluation in at least "
             f"{TARGET_SEEDS} of its {TARGET_OF} seeds: {target}.", "",
@@ -511,6 +564,7 @@ def section(ctx: ReportContext) -> str:
     land_outcome, land_lines = landscape_lines(ctx, _curves(ctx, "why_landscape"))
     tilt_out, tilt_rates = tilt_outcome(_curves(ctx, "why_grasp_tilt"))
     descent_out, descent_lines = descent_outcome(_curves(ctx, "why_closed_descent"))
+    release_out, release_lines = release_outcome(_curves(ctx, "why_release"), placed_envs(ctx.cfg))
 
     def out(e: str) -> str:
         return training_outcome(arms[e], base_lift.get(budgets[e], float("nan")))
@@ -596,8 +650,27 @@ def section(ctx: ReportContext) -> str:
          "this reading before the fix (`grip_check` \"touch\"): " + false_grip_text(_curves(ctx, "why_false_grip"))
          + ". The fix, `grip_check` \"between\" (a grip needs the fingers at least half the cube's width apart), "
          "is tested (`tests/test_panda_root_cause.py`) and every claim arm on this reading uses it."),
+        ("H10, a release cliff.", "Found from the claim arm's first run with H9's fix (kept as `why_one_hour`, "
+         "read below) by an unrecorded probe: trained on from its final model for another 120k moves, it rose from "
+         "return 4.02 to about 5.5, the carry stage's ceiling, and stayed there, holding the cube low inside the "
+         "tray with the gripper pitched about 13°. Opened there, one finger stays on the cube, so the success state "
+         "(at rest, no finger touching) is not reached, and the open gripper with the cube in the tray is in the "
+         "reach stage: the release move pays about -5.9 where holding pays -0.1; opened a move earlier and then "
+         "moved up, the same policy succeeds (return 8.6). Hypothesis: from the carry plateau the release is a "
+         "cliff, not a step.",
+         "`why_release` (no learner), the scripted carry, then a release in the tray with the pitch tilted and at "
+         "heights above the scripted release, under the quiet noise, and a move up, 20 episodes per case, on the "
+         "claim arms' env and on the same env with a placed stage (the gripper open with the cube inside the tray, "
+         "8.5, between carry 7 and success 10), the same noise draws: **confirmed** if on the claim arms' env some "
+         "case leaves the cube inside the tray in ≥ 80 % of the episodes, reaches success in the release move in "
+         f"≤ 20 %, and its release move's mean reward is below {RELEASE_CLIFF:g}, while with the placed stage the "
+         "same case's is above 0; **ruled out** if every case that leaves the cube inside the tray in ≥ 80 % "
+         f"reaches success in the release move in ≥ 80 %; else **not resolved**: {release_out} (table below). (b) "
+         "Read from a record, no rule: `why_one_hour`, the claim arm with H9's fix after the first arms' hour: "
+         + one_hour_text(_curves(ctx, "why_one_hour")) + ". The fix, the placed stage (`StagedReward.place`), is "
+         "tested (`tests/test_panda_root_cause.py`) and every claim arm on this reading uses it."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
-    lines += rw_lines + land_lines + descent_lines + claim_arm_lines(ctx)
+    lines += rw_lines + land_lines + descent_lines + release_lines + claim_arm_lines(ctx)
     return "\n".join(lines) + "\n"
