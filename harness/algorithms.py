@@ -203,8 +203,20 @@ def is_off_policy(name: str) -> bool:
 
 
 def policy_class(algo: str, policy: str) -> type:
-    """The policy class ``policy`` (an alias such as ``MlpPolicy``) names for ``algo``."""
+    """The policy class ``policy`` names for ``algo``: one of its aliases (such as ``MlpPolicy``), or an import
+    path ``module:Class`` (SB3 takes a policy class as well as an alias), which must subclass the class of the
+    algorithm's ``MlpPolicy``."""
     cls = algorithm_class(algo)
+    if ":" in policy:
+        try:
+            found = import_object(policy)
+        except (ImportError, AttributeError) as exc:
+            raise ConfigError(f"policy {policy!r} of {algo}: cannot import it ({exc})") from None
+        base = (getattr(cls, "policy_aliases", {}) or {}).get("MlpPolicy")
+        if not isinstance(found, type) or (base is not None and not issubclass(found, base)):
+            raise ConfigError(f"policy {policy!r} of {algo} must be a subclass of {getattr(base, '__name__', base)}, "
+                              f"got {found!r}")
+        return found
     aliases = getattr(cls, "policy_aliases", {}) or {}
     if policy not in aliases:
         raise unknown(f"policy of {algo}:", policy, list(aliases))

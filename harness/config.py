@@ -87,6 +87,7 @@ RL_PROFILE_KEYS: dict[str, str] = {
     "algorithms": "subset of the experiment's algorithms",
     "envs": "subset of the experiment's envs",
     "hyperparams": "per-algorithm overrides: {algorithm: {param: value}}",
+    "policy": "per-algorithm policy overrides: {algorithm: an alias such as MlpPolicy, or 'module:Class'}",
     "torch_threads": "torch threads per job (default 1)",
     "estimated_steps_per_s": "throughput per algorithm for the time estimate: {algorithm: steps/s}",
     "episode_info": "info keys to summarise at each evaluation's episode ends (numbers averaged, strings counted)",
@@ -339,11 +340,21 @@ def _validate_rl_profile(where: str, budget: dict[str, Any], exp: dict[str, Any]
         for name in budget.get(sub, []) or []:
             if name not in universe:
                 raise unknown(f"{sub[:-1]} in profile {where}:", name, universe)
+    policies = budget.get("policy") or {}
+    if not isinstance(policies, dict):
+        raise ConfigError(f"profile {where}: policy must be a mapping {{algorithm: policy}}, got {policies!r}")
+    for name, policy in policies.items():
+        if name not in exp.get("algorithms", []):
+            raise unknown(f"algorithm in policy of profile {where}:", name, exp.get("algorithms", []))
+        if not isinstance(policy, str):
+            raise ConfigError(f"profile {where}: the policy of {name!r} must be a policy name such as 'MlpPolicy' or "
+                              f"'module:Class', got {policy!r}")
+        check_hyperparams(algos[name]["algo"], {}, where=f"profile {where}, algorithm {name!r}", policy=policy)
     for name, hp in (budget.get("hyperparams") or {}).items():
         if name not in exp.get("algorithms", []):
             raise unknown(f"algorithm in hyperparams of profile {where}:", name, exp.get("algorithms", []))
         check_hyperparams(algos[name]["algo"], hp or {}, where=f"profile {where}, algorithm {name!r}",
-                          policy=algos[name].get("policy", "MlpPolicy"))
+                          policy=policies.get(name, algos[name].get("policy", "MlpPolicy")))
     for name, norm in (budget.get("normalize") or {}).items():
         if name not in exp.get("algorithms", []):
             raise unknown(f"algorithm in normalize of profile {where}:", name, exp.get("algorithms", []))
@@ -558,7 +569,7 @@ def resolve_jobs(chapter_cfg: dict[str, Any], experiment: str, profile: str) -> 
             env_spec = chapter_cfg["envs"].get(env_id) or {}
             resolved = {
                 "algo": spec["algo"],
-                "policy": spec.get("policy", "MlpPolicy"),
+                "policy": (budget.get("policy") or {}).get(algo_name, spec.get("policy", "MlpPolicy")),
                 "hyperparams": hp,
                 "env_id": env_id,
                 "env_kwargs": merge_kwargs(env_spec.get("kwargs") or {}, spec.get("env_kwargs") or {}),

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from harness import stopping
-from harness.algorithms import algorithm_class, build_kwargs, import_object
+from harness.algorithms import algorithm_class, build_kwargs, import_object, policy_class
 from harness.checkpoints import (  # noqa: F401  (latest_checkpoint: the chapters read it from here)
     KEEP_CHECKPOINTS,
     LATEST,
@@ -499,7 +499,8 @@ def run_rl_job(job, rec: Record, data_dir: str | None = None) -> dict[str, Any]:
         for stale in (rec.curve_path, rec.best_model_path, rec.path / BEST_NORMALIZE_FILE):
             if stale.exists():
                 stale.unlink()
-        model = cls(cfg["policy"], env, seed=job.seed, verbose=0, device="cpu", **kwargs)
+        policy = policy_class(cfg["algo"], cfg["policy"]) if ":" in cfg["policy"] else cfg["policy"]
+        model = cls(policy, env, seed=job.seed, verbose=0, device="cpu", **kwargs)
     _record_implementation(rec, getattr(model, "implementation", "eager"))
 
     remaining = cfg["total_timesteps"] - model.num_timesteps

@@ -85,6 +85,12 @@ def _tch():
     (lambda c: c["algorithms"]["sac"]["hyperparams"].update(learning_starts=-1), "learning_starts must be an integer >= 0, got -1"),
     (lambda c: c["experiments"]["basic"]["profiles"]["smoke"].update(hyperparams={"sac": {"gamma": 0}}),
      r"profile basic.smoke, algorithm 'sac': gamma must be a number in \(0, 1\], got 0"),
+    (lambda c: c["experiments"]["basic"]["profiles"]["smoke"].update(policy={"sac": "agents.nowhere:Policy"}),
+     r"policy 'agents.nowhere:Policy' of sac: cannot import it"),
+    (lambda c: c["experiments"]["basic"]["profiles"]["smoke"].update(policy={"sac": "CnnPolicyz"}),
+     r"unknown policy of sac: 'CnnPolicyz'"),
+    (lambda c: c["experiments"]["basic"]["profiles"]["smoke"].update(policy={"td3x": "MlpPolicy"}),
+     r"unknown algorithm in policy of profile basic.smoke: 'td3x'"),
 ])
 def test_bad_configs_are_rejected(mutate, match):
     cfg = _tch()
@@ -106,6 +112,14 @@ def test_resolved_config_merges_env_and_profile_overrides():
     sac = next(j for j in jobs if j.algorithm == "sac")
     assert sac.config["hyperparams"]["learning_starts"] == 5000
     assert sac.config["hyperparams"]["batch_size"] == 256
+
+
+def test_a_profile_policy_override_reaches_only_its_jobs():
+    cfg = config.load_chapter("ch4")
+    arm = config.resolve_jobs(cfg, "ppo_ik_staged", "medium")[0]
+    first = config.resolve_jobs(cfg, "why_one_hour", "medium")[0]  # the same algorithm, no override
+    assert arm.config["policy"] == "agents.bounded_policy:BoundedMeanPolicy"
+    assert first.config["policy"] == "MlpPolicy" and first.config_hash == "a80f8a36"  # its record's hash, unchanged
 
 
 def test_task_params_are_checked_against_the_entry_dataclass():

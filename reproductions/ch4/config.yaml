@@ -935,11 +935,18 @@ experiments:
     envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-place-v0]
     thesis_ids: ["Fig 4.3", "Smoothness", "Terminations"]
     profiles:
-      smoke: {<<: *smoke_ik, hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: *quiet_std}}}
-      # about an hour a run, as the first arms: quiet moves are faster (why_raw ran 49152 moves in 20 min beside
-      # two other jobs, reaching the grip at about 23k moves and the lift at about 44k), so 147456 moves
-      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 147456, eval_freq: 9216, checkpoint_freq: 18432,
-               hyperparams: {ppo_ik_t25: {policy_kwargs: *quiet_std}}, estimated_steps_per_s: {ppo_ik_t25: 40}}
+      smoke: {<<: *smoke_ik, policy: {ppo_ik_t25: "agents.bounded_policy:BoundedMeanPolicy"},
+              hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: &open_std {<<: *quiet_std, tanh_mean_dims: [6], fixed_std: [null, null, null, null, null, null, 0.6]}}}}
+      # Twice the first arms' moves (147456, about an hour at 40 moves/s): the first run with H9's fix
+      # (why_one_hour) first lifted at 101k moves and was still rising at 147k, and the probe behind H10 reached
+      # the carry stage's ceiling at about 230k. H11's fix, the gripper's mean bounded by tanh and its std kept
+      # at 0.6 (agents.bounded_policy), so that "open" stays a draw within two std of any mean the policy can
+      # reach (the probe's policy had mean -1.9 and std 0.26 there: a 7-sigma draw); the noisier gripper makes
+      # moves slower (more gripper motions): about 20-30 moves/s measured beside other jobs.
+      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 294912, eval_freq: 9216, checkpoint_freq: 18432,
+               policy: {ppo_ik_t25: "agents.bounded_policy:BoundedMeanPolicy"},
+               hyperparams: {ppo_ik_t25: {policy_kwargs: *open_std}},
+               estimated_steps_per_s: {ppo_ik_t25: 25}}
   ppo_joint_staged:
     kind: rl
     description: "PPO claim arm on issue 37's reading: ppo_joint_t27, staged reward, relative observation, no VecNormalize, grip between the fingers, placed stage (Fig 4.3, smoothness)"
@@ -957,11 +964,13 @@ experiments:
     envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-place-v0]
     thesis_ids: ["Fig 4.4", "Smoothness"]
     profiles:
-      smoke: {<<: *smoke_ik, algorithms: [td3_ik_t01], hyperparams: {td3_ik_t01: {learning_starts: 8, batch_size: 8, action_noise: &quiet_noise {type: normal, sigma: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.37]}}}}
+      smoke: {<<: *smoke_ik, algorithms: [td3_ik_t01], hyperparams: {td3_ik_t01: {learning_starts: 8, batch_size: 8, action_noise: &open_noise {type: normal, sigma: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.6]}}}}
       # about an hour a run: the first arm's 32000 moves took 32-33 min, its moves mostly the IK env's physics,
       # which quiet targets shorten; 64000 moves (a first estimate of its rate, to be replaced by a measured one)
+      # H11's fix as PPO-IK's: TD3's actor bounds its action by tanh already, and the gripper's noise is 0.6
       medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, total_timesteps: 64000, eval_freq: 4000, checkpoint_freq: 8000,
-               hyperparams: {td3_ik_t01: {action_noise: *quiet_noise}}, estimated_steps_per_s: {td3_ik_t01: 18}}
+               hyperparams: {td3_ik_t01: {action_noise: *open_noise}},
+               estimated_steps_per_s: {td3_ik_t01: 18}}
   td3_joint_staged:
     kind: rl
     description: "TD3 claim arm on issue 37's reading: td3_joint_t17, staged reward, relative observation, no VecNormalize, grip between the fingers, placed stage (Fig 4.4, smoothness)"

@@ -519,7 +519,8 @@ def claim_arm_lines(ctx: ReportContext) -> list[str]:
     return ["", "### The claim arms on this reading", "",
             "The fixes this section confirmed, for every variant alike: the staged reward (H3), the relative "
             "observation (H1), no VecNormalize (H7), a grip only with the cube between the fingers (H9), a placed stage "
-            "(H10) and, on the IK env, quiet exploration (H6, H2); each variant "
+            "(H10) and, on the IK env, quiet exploration (H6, H2) with the gripper's open command in reach (H11); "
+            "each variant "
             "otherwise with its search's best setting, as the first claim arms. Figures 4.3/4.4, the smoothness and "
             f"the terminations are drawn from them once they have records. The target, fixed before their runs: PPO-IK's evaluation success rate reaches {common.SOLVED} in some evaluation in at least "
             f"{TARGET_SEEDS} of its {TARGET_OF} seeds: {target}.", "",
@@ -669,6 +670,20 @@ def section(ctx: ReportContext) -> str:
          "Read from a record, no rule: `why_one_hour`, the claim arm with H9's fix after the first arms' hour: "
          + one_hour_text(_curves(ctx, "why_one_hour")) + ". The fix, the placed stage (`StagedReward.place`), is "
          "tested (`tests/test_panda_root_cause.py`) and every claim arm on this reading uses it."),
+        ("H11, the open command out of reach.", "Found by unrecorded probes after H10's fix: the same policy, "
+         "trained on with the placed stage, stays at the carry ceiling, because the gripper's mean after the grip "
+         "sits at -1.1 (at 147k moves) to -1.9 (at about 260k) with std 0.26-0.29, beyond the action's bound where "
+         "the clip hides it: \"open\" (> 0) is a 4- to 7-sigma draw, about 1e-5 to 1e-13 a move, so the release "
+         "is never tried whatever it pays. With the gripper's mean bounded by tanh and its std kept at 0.6 "
+         "(`agents.bounded_policy.BoundedMeanPolicy`), the same policy's training episodes succeed within 10k "
+         "moves (27 of 1,214, then 50 of 1,207 in the next 9k moves). Hypothesis: the release is not learnt "
+         "because it is not explored.",
+         "the claim arms on this reading, with the fix on the IK env (PPO-IK: `BoundedMeanPolicy`, TD3-IK: "
+         "gripper noise 0.6; TD3's actor bounds its mean by tanh already), by their target below. In joint control "
+         "the gripper command is given every 0.05 s, where a few per cent chance of opening a step would drop a "
+         "carried cube within a second, so the joint arms keep their own exploration. The policy option is "
+         "tested (`tests/test_bounded_policy.py`: SB3's numbers when off, the bound, the fixed std, save and "
+         "load)."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))

@@ -1,0 +1,80 @@
+"""SB3's Gaussian actor-critic policy with two per-dimension options (issue 37's H11, the open command's reach).
+
+SB3's :class:`~stable_baselines3.common.policies.ActorCriticPolicy` draws actions from a Gaussian whose mean is
+unbounded and clips the draw to the action box. A dimension that is pushed to one end of the box for long (the
+gripper's close command while the cube is carried) drifts its mean past the bound, where the clip hides it: the
+gripper's mean reached -1.9 with std 0.26 in the PPO-IK claim arm, so "open" (> 0) was a 7-sigma draw.
+
+:class:`BoundedMeanPolicy` takes, through ``policy_kwargs`` (SB3's convention):
+
+- ``tanh_mean_dims``: action dimensions whose mean is ``tanh`` of the network's output, so it stays in (-1, 1)
+  and a draw across the box's middle stays within a few std of any mean the policy can reach; the others as SB3's;
+- ``fixed_std``: one entry per action dimension, a std that is kept (not learnt) or ``None`` for SB3's learnt
+  one (initialised from ``log_std_init`` as usual).
+
+Both default to off, and then the policy is SB3's in every number: the same draws for the same seed. A config
+names it by import path (``policy: "agents.bounded_policy:BoundedMeanPolicy"``); save and load round-trip both
+options, as SB3 stores a policy's constructor arguments.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from stable_baselines3.common.policies import ActorCriticPolicy
+from torch import nn
+
+
+class _TanhOn(nn.Module):
+    """``tanh`` on the chosen last-axis entries of a tensor, the identity on the rest."""
+
+    def __init__(self, dims: list[int], size: int):
+        super().__init__()
+        mask = torch.zeros(size, dtype=torch.bool)
+        mask[dims] = True
+        self.register_buffer("mask", mask, persistent=False)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.where(self.mask, torch.tanh(x), x)
+
+
+class BoundedMeanPolicy(ActorCriticPolicy):
+    """:class:`ActorCriticPolicy` with ``tanh_mean_dims`` (the mean of those dimensions bounded by tanh) and
+    ``fixed_std`` (one std per dimension kept fixed, ``None`` where learnt); see the module's docstring."""
+
+    def __init__(self, *args, tanh_mean_dims: list[int] | None = None, fixed_std: list[float | None] | None = None,
+                 **kwargs):
+        self.tanh_mean_dims = [int(d) for d in (tanh_mean_dims or [])]
+        self.fixed_std = None if fixed_std is None else [None if s is None else float(s) for s in fixed_std]
+        super().__init__(*args, **kwargs)
+
+    def _build(self, lr_schedule) -> None:
+        super()._build(lr_schedule)
+        if not hasattr(self, "log_std"):
+            raise ValueError(f"BoundedMeanPolicy needs a Gaussian action distribution (a Box action space without "
+                             f"gSDE), got {type(self.action_dist).__name__}")
+        n = self.log_std.shape[0]
+        bad = [d for d in self.tanh_mean_dims if not 0 <= d < n]
+        if bad:
+            raise ValueError(f"tanh_mean_dims {bad} outside the action's {n} dimensions (0 to {n - 1})")
+        if self.tanh_mean_dims:
+            self.action_net = nn.Sequential(self.action_net, _TanhOn(self.tanh_mean_dims, n))
+        if self.fixed_std is not None:
+            if len(self.fixed_std) != n:
+                raise ValueError(f"fixed_std has {len(self.fixed_std)} entries {self.fixed_std!r}, but the action has "
+                                 f"{n} dimensions: give one per dimension (null where the std is learnt)")
+            bad = [s for s in self.fixed_std if s is not None and not (math.isfinite(s) and s > 0)]
+            if bad:
+                raise ValueError(f"fixed_std entries must be finite numbers > 0 or null, got {bad!r}")
+            keep = torch.tensor([s is None for s in self.fixed_std], dtype=torch.float32)
+            with torch.no_grad():
+                for d, s in enumerate(self.fixed_std):
+                    if s is not None:
+                        self.log_std[d] = math.log(s)
+            self.log_std.register_hook(lambda grad: grad * keep)  # no gradient reaches a fixed entry
+
+    def _get_constructor_parameters(self) -> dict:
+        data = super()._get_constructor_parameters()
+        data.update(tanh_mean_dims=self.tanh_mean_dims, fixed_std=self.fixed_std)
+        return data

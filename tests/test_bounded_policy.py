@@ -1,0 +1,81 @@
+"""agents.bounded_policy (issue 37's H11): the bounded mean, the fixed std, save/load, and SB3's numbers when off."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from stable_baselines3 import PPO
+
+from agents.bounded_policy import BoundedMeanPolicy
+from harness.algorithms import check_hyperparams, policy_class
+from harness.errors import ConfigError
+
+PATH = "agents.bounded_policy:BoundedMeanPolicy"
+
+
+def _model(seed=0, **policy_kwargs):
+    return PPO(BoundedMeanPolicy if policy_kwargs is not None else "MlpPolicy", "Pendulum-v1", n_steps=64,
+               batch_size=32, n_epochs=2, seed=seed, device="cpu", policy_kwargs=policy_kwargs)
+
+
+def _mean(model, obs):
+    with torch.no_grad():
+        return model.policy.get_distribution(model.policy.obs_to_tensor(obs)[0]).distribution.mean.numpy()[0]
+
+
+def test_off_it_is_sb3s_policy_in_every_number():
+    a = PPO("MlpPolicy", "Pendulum-v1", n_steps=64, batch_size=32, n_epochs=2, seed=3, device="cpu")
+    a.learn(128)  # each model learns right after it is built: seeding is global (torch's generator)
+    b = _model(seed=3)
+    b.learn(128)
+    for pa, pb in zip(a.policy.parameters(), b.policy.parameters()):
+        assert torch.equal(pa, pb)
+
+
+def test_tanh_mean_dims_bound_the_mean_and_fixed_std_is_not_learnt(tmp_path):
+    model = _model(tanh_mean_dims=[0], fixed_std=[0.6], log_std_init=-1.0)
+    with torch.no_grad():  # push the raw output far past the bound
+        last = model.policy.action_net[0]
+        last.bias.fill_(5.0)
+    obs = np.zeros(3, dtype=np.float32)
+    raw = float(last(model.policy.mlp_extractor.forward_actor(torch.zeros(1, 3)))[0, 0])
+    assert raw > 1 and _mean(model, obs)[0] == pytest.approx(np.tanh(raw), abs=1e-6)
+    model.learn(256)
+    assert torch.exp(model.policy.log_std).detach().numpy() == pytest.approx([0.6])
+    model.save(tmp_path / "m.zip")
+    loaded = PPO.load(tmp_path / "m.zip", env=model.get_env(), device="cpu")
+    assert isinstance(loaded.policy, BoundedMeanPolicy)
+    assert loaded.policy.tanh_mean_dims == [0] and loaded.policy.fixed_std == [0.6]
+    assert _mean(loaded, obs) == pytest.approx(_mean(model, obs))
+    loaded.learn(128)  # the fixed std survives the round trip
+    assert torch.exp(loaded.policy.log_std).detach().numpy() == pytest.approx([0.6])
+
+
+def test_a_learnt_std_next_to_a_fixed_one_still_learns():
+    model = PPO(BoundedMeanPolicy, "MountainCarContinuous-v0", n_steps=64, batch_size=32, n_epochs=2, seed=0,
+                device="cpu", policy_kwargs={"fixed_std": [None]})
+    before = model.policy.log_std.detach().clone()
+    model.learn(256)
+    assert not torch.equal(before, model.policy.log_std.detach())
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"tanh_mean_dims": [3]}, r"tanh_mean_dims \[3\] outside the action's 1 dimensions"),
+    ({"fixed_std": [0.5, 0.5]}, "fixed_std has 2 entries"),
+    ({"fixed_std": [-1.0]}, "finite numbers > 0 or null"),
+])
+def test_bad_options_name_the_value(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        _model(**kwargs)
+
+
+def test_the_config_names_it_by_import_path_and_checks_its_kwargs():
+    assert policy_class("ppo", PATH) is BoundedMeanPolicy
+    check_hyperparams("ppo", {"policy_kwargs": {"tanh_mean_dims": [6], "fixed_std": [None] * 6 + [0.6]}}, "t", policy=PATH)
+    with pytest.raises(ConfigError, match="unknown policy_kwargs key"):
+        check_hyperparams("ppo", {"policy_kwargs": {"tanh_dims": [6]}}, "t", policy=PATH)
+    with pytest.raises(ConfigError, match="cannot import it"):
+        policy_class("ppo", "agents.nowhere:Policy")
+    with pytest.raises(ConfigError, match="must be a subclass of ActorCriticPolicy"):
+        policy_class("ppo", "collections:OrderedDict")
