@@ -519,8 +519,8 @@ def claim_arm_lines(ctx: ReportContext) -> list[str]:
     return ["", "### The claim arms on this reading", "",
             "The fixes this section confirmed, for every variant alike: the staged reward (H3), the relative "
             "observation (H1), no VecNormalize (H7), a grip only with the cube between the fingers (H9), a placed stage "
-            "(H10) and, on the IK env, quiet exploration (H6, H2) with the gripper's open command in reach (H11); "
-            "each variant "
+            "(H10) and, on the IK env, quiet exploration (H6, H2); and, on the IK env, H11's fix (the gripper's open "
+            "command kept in reach), which these arms test; each variant "
             "otherwise with its search's best setting, as the first claim arms. Figures 4.3/4.4, the smoothness and "
             f"the terminations are drawn from them once they have records. The target, fixed before their runs: PPO-IK's evaluation success rate reaches {common.SOLVED} in some evaluation in at least "
             f"{TARGET_SEEDS} of its {TARGET_OF} seeds: {target}.", "",
