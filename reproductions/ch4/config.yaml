@@ -955,7 +955,9 @@ experiments:
     thesis_ids: ["Fig 4.3", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [ppo_joint_t27], hyperparams: {ppo_joint_t27: {n_steps: 128, batch_size: 64, n_epochs: 2}}, normalize: {ppo_joint_t27: {norm_obs: false}}}
-      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 1044480, eval_freq: 65280, checkpoint_freq: 130560,
+      # at least PPO-IK's wall time: its 294912 moves at about 25 moves/s are about 3.3 h, so 3.2 h at 270 steps/s
+      # (the first arm's 1044480 steps, three times over)
+      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 3133440, eval_freq: 195840, checkpoint_freq: 391680,
                normalize: {ppo_joint_t27: {norm_obs: false}}, estimated_steps_per_s: {ppo_joint_t27: 270}}
   td3_ik_staged:
     kind: rl
