@@ -21,6 +21,15 @@ from harness.aggregate import load_curves, load_records
 from harness.report import ReportContext, md_table
 from harness.verdicts import MIN_RUNS, t_interval, welch_interval
 from reproductions.ch4 import common
+from reproductions.ch4.grasp_rules import (
+    RELEASE_CLIFF,
+    descent_outcome,
+    num,
+    pct,
+    placed_envs,
+    release_outcome,
+    tilt_outcome,
+)
 
 BASELINE = "ppo_ik"  # the claim arm: ppo_ik_t25 on the fixed start, transport over the wall, 49152 moves
 # (experiment, hypothesis, what it changes), in reading order
@@ -50,14 +59,6 @@ NOISE_LEVEL = 0.15  # the std at which why_noise_dims compares the groups of dim
 #: rate reaches common.SOLVED in some evaluation in at least TARGET_SEEDS of its TARGET_OF seeds
 TARGET_SEEDS, TARGET_OF = 3, 5
 SHAPED_OF = "ppo_ik_t25"
-
-
-def _pct(x: float) -> str:
-    return "—" if x is None or x != x else f"{100 * x:.0f} %"
-
-
-def _num(x: float, d: int = 2) -> str:
-    return "—" if x is None or x != x else f"{x:.{d}f}"
 
 
 def _curves(ctx: ReportContext, experiment: str) -> pd.DataFrame:
@@ -168,9 +169,9 @@ def noise_dims_outcome(cur: pd.DataFrame, env_labels: dict[str, str]) -> tuple[s
             continue
         seen += 1
         ok &= rate["position"] < 0.5 * rate["orientation"] and rate["position"] < 0.5 * rate["gripper"]
-        parts.append(f"{env_labels.get(env, env)}: position {_pct(rate['position'])}, orientation "
-                     f"{_pct(rate['orientation'])}, gripper {_pct(rate['gripper'])}"
-                     + (f", all {_pct(rate['all'])}" if "all" in rate else ""))
+        parts.append(f"{env_labels.get(env, env)}: position {pct(rate['position'])}, orientation "
+                     f"{pct(rate['orientation'])}, gripper {pct(rate['gripper'])}"
+                     + (f", all {pct(rate['all'])}" if "all" in rate else ""))
     if seen < 2:
         return "**not resolved** (fewer than both starts recorded)", "; ".join(parts)
     return ("**confirmed**" if ok else "**ruled out**"), "; ".join(parts)
@@ -218,7 +219,7 @@ def reward_section(ctx: ReportContext) -> tuple[str, list[str]]:
         row = [f"`{p}`"]
         for env, _, _ in envs:
             r = cur[(cur["env"] == env) & (cur["policy"] == p)]
-            row.append(_num(float(pd.to_numeric(r["return_mean"]).mean())) if not r.empty else "—")
+            row.append(num(float(pd.to_numeric(r["return_mean"]).mean())) if not r.empty else "—")
         r = cur[cur["policy"] == p].iloc[0]
         row.append(f"{r.get('description', '')}; ends: {r.get('ends', '')}")
         rows.append(row)
@@ -301,8 +302,8 @@ def landscape_lines(ctx: ReportContext, cur: pd.DataFrame) -> tuple[str, list[st
         cells = []
         for b in blends:
             r = sub[sub["blend"] == b]
-            cells.append("—" if r.empty else f"{r['return'].astype(float).mean():.2f} ({_pct(r['crash'].mean())} crash, "
-                         f"{_pct(r['cube_lifted'].astype(float).mean())} lift)")
+            cells.append("—" if r.empty else f"{r['return'].astype(float).mean():.2f} ({pct(r['crash'].mean())} crash, "
+                         f"{pct(r['cube_lifted'].astype(float).mean())} lift)")
         rows.append([label, *cells])
     table = md_table(["reward, exploration noise"] + [f"blend {b:g}" for b in blends], rows)
     fix = landscape_outcome(cur, staged, "blend_quiet", ("it does not", "the fix removes the push"))
@@ -314,7 +315,7 @@ def landscape_lines(ctx: ReportContext, cur: pd.DataFrame) -> tuple[str, list[st
         if 0.0 in m.index and inner and all(m[b] < m[0.0] for b in inner):
             falls.append(f"{algos.get(algo, {}).get('label', algo).split(', ')[-1]}: {m[0.0]:.2f} at 0, "
                          f"{min(m[b] for b in inner):.2f} at worst" + (f", {m[1.0]:.2f} at 1" if 1.0 in m.index else ""))
-    crashes = ", ".join(f"{algos.get(a, {}).get('label', a).split(', ')[-1]} {_pct(v)}" for a, v in zero.items())
+    crashes = ", ".join(f"{algos.get(a, {}).get('label', a).split(', ')[-1]} {pct(v)}" for a, v in zero.items())
     after: list[str] = []
     if len(zero):
         note = ("Read after the runs, not a rule's outcome: (1) how often the zero action's episodes crash or time out "
@@ -347,95 +348,6 @@ def _beaten_stops(cur: pd.DataFrame) -> str:
     return ", ".join(out) or "the stops are out of order"
 
 
-def _flags(cur: pd.DataFrame, cols: tuple[str, ...]) -> pd.DataFrame:
-    """``cur`` with boolean columns read as 0/1 (records store them as True/False)."""
-    out = cur.copy()
-    for c in cols:
-        out[c] = out[c].astype(str).str.lower().eq("true").astype(float)
-    return out
-
-
-def tilt_outcome(cur: pd.DataFrame) -> tuple[str, str]:
-    """H8's rule (config.yaml, before the run) on ``why_grasp_tilt``'s episodes: (outcome, rates)."""
-    if cur.empty:
-        return "**not run yet**", ""
-    g = _flags(cur, ("gripped", "held")).groupby(["axis", "tilt_deg"])[["gripped", "held"]].mean()
-    level = [g.loc[(ax, 0.0), "held"] for ax in g.index.get_level_values(0).unique() if (ax, 0.0) in g.index]
-    gripped = g[g["gripped"] >= 0.8]
-    if level and min(level) >= 0.8 and (gripped["held"] <= 0.2).any():
-        outcome = "**confirmed**"
-    elif (gripped["held"] >= 0.5).all():
-        outcome = "**ruled out**"
-    else:
-        outcome = "**not resolved**"
-    rates = "; ".join(f"{ax}: gripped in {_pct(sub['gripped'].min())}–{_pct(sub['gripped'].max())}, held after the lift "
-                      f"in {_pct(sub['held'].min())}–{_pct(sub['held'].max())} of the episodes over "
-                      f"{sub.index.get_level_values(1).min():+g}° to {sub.index.get_level_values(1).max():+g}°"
-                      for ax, sub in g.groupby(level=0))
-    return outcome, rates
-
-
-def descent_outcome(cur: pd.DataFrame) -> tuple[str, list[str]]:
-    """H9's rule (config.yaml, before the run) on ``why_closed_descent``'s episodes: (outcome, table lines)."""
-    if cur.empty:
-        return "**not run yet**", []
-    g = _flags(cur, ("gripped", "held", "closed_descent")).groupby(["closed_descent", "dz_cm"])[["gripped", "held"]].mean()
-    closed = g.loc[1.0] if 1.0 in g.index.get_level_values(0) else g.iloc[0:0]
-    open_ok = (0.0, 0.0) in g.index and g.loc[(0.0, 0.0), "held"] >= 0.8
-    if open_ok and ((closed["gripped"] >= 0.8) & (closed["held"] <= 0.2)).any():
-        outcome = "**confirmed**"
-    elif not closed.empty and (closed["gripped"] <= 0.2).all():
-        outcome = "**ruled out**"
-    else:
-        outcome = "**not resolved**"
-    heights = sorted(g.index.get_level_values(1).unique())
-    rows = [[f"{'closed' if c else 'open'} descent, {what}"] + [_pct(g.loc[(c, h), col]) if (c, h) in g.index else "—"
-                                                                  for h in heights]
-            for c in (1.0, 0.0) for what, col in (("grip stage reached", "gripped"), ("held after the lift", "held"))]
-    table = md_table(["H9: gripper before the descent"] + [f"+{h:g} cm" for h in heights], rows)
-    return outcome, ["", "H9's cases, share of the episodes (heights above the scripted grasp's TCP position):", "",
-                     table]
-
-
-#: H10's rule: a release move paying less than this takes back most of the carry stage's value (7)
-RELEASE_CLIFF = -3.0
-
-
-def placed_envs(cfg: dict) -> set[str]:
-    """The env ids of a chapter config whose staged reward has a placed stage (``staged.place`` set)."""
-    return {e for e, d in cfg["envs"].items() if ((d.get("kwargs") or {}).get("staged") or {}).get("place") is not None}
-
-
-def release_outcome(cur: pd.DataFrame, placed: set[str]) -> tuple[str, list[str]]:
-    """H10's rule (config.yaml, before the run) on ``why_release``'s episodes, the claim arms' env against the same
-    env with a placed stage (the env ids in ``placed``): (outcome, table lines)."""
-    if cur.empty:
-        return "**not run yet**", []
-    cur = _flags(cur, ("inside", "release_success", "up_success"))
-    place = cur["env"].isin(placed)
-    keys = ["pitch_deg", "dz_cm"]
-    agg = {"inside": "mean", "release_success": "mean", "release_reward": "mean", "up_success": "mean"}
-    base = cur[~place].groupby(keys).agg(agg)
-    with_place = cur[place].groupby(keys)["release_reward"].mean()
-    if base.empty or with_place.empty:
-        return "**not resolved** (needs both envs' episodes)", []
-    inside = base[base["inside"] >= 0.8]
-    cliff = inside[(inside["release_success"] <= 0.2) & (inside["release_reward"] < RELEASE_CLIFF)]
-    if any(k in with_place.index and with_place[k] > 0 for k in cliff.index):
-        outcome = "**confirmed**"
-    elif not inside.empty and (inside["release_success"] >= 0.8).all():
-        outcome = "**ruled out**"
-    else:
-        outcome = "**not resolved**"
-    rows = [[f"pitch {t:+g}°, +{h:g} cm", _pct(r["inside"]), _pct(r["release_success"]), _num(r["release_reward"]),
-             _num(with_place.get((t, h), float("nan"))), _pct(r["up_success"])] for (t, h), r in base.iterrows()]
-    table = md_table(["H10: release case", "cube inside the tray after the release", "success in the release move",
-                      "release move's reward, claim arms' env", "release move's reward, placed stage (8.5)",
-                      "success only in the move up after it"], rows)
-    return outcome, ["", "H10's cases (heights above the scripted release position), mean over the episodes:", "",
-                     table]
-
-
 def one_hour_text(cur: pd.DataFrame) -> str:
     """H10 (b), read from ``why_one_hour``'s run (no rule): where the claim arm stood after its hour."""
     if cur.empty:
@@ -445,8 +357,8 @@ def one_hour_text(cur: pd.DataFrame) -> str:
         lift = first_lift_moves(run)
         a = arm_stats(run)
         parts.append(f"seed {seed}: first lift at " + (f"{lift[0]:,} moves" if lift else "no evaluation")
-                     + f"; over its last 3 evaluations of {a['moves']:,} moves lift rate {_pct(a['lift_last'])}, "
-                     f"return {_num(a['return_last'])}, best success {_pct(a['best_success'])}")
+                     + f"; over its last 3 evaluations of {a['moves']:,} moves lift rate {pct(a['lift_last'])}, "
+                     f"return {num(a['return_last'])}, best success {pct(a['best_success'])}")
     return "; ".join(parts)
 
 
@@ -467,8 +379,8 @@ def false_grip_text(cur: pd.DataFrame) -> str:
         parts.append(f"seed {seed}: return at the grip stage's level (≥ {GRIP_RETURN:g}) from "
                      + (f"{int(grip.min()):,} moves" if not grip.empty else "no evaluation")
                      + ", first lift at " + (f"{lift[0]:,} moves" if lift else "no evaluation")
-                     + f"; over its last 3 evaluations of {a['moves']:,} moves lift rate {_pct(a['lift_last'])}, "
-                     f"return {_num(a['return_last'])}, best success {_pct(a['best_success'])}")
+                     + f"; over its last 3 evaluations of {a['moves']:,} moves lift rate {pct(a['lift_last'])}, "
+                     f"return {num(a['return_last'])}, best success {pct(a['best_success'])}")
     return "; ".join(parts)
 
 
@@ -476,8 +388,8 @@ def _row(label: str, a: dict | None, runs: str | None = None) -> list[str]:
     """A row of the section's arm tables (``runs``: the runs column's text, else the count of runs)."""
     if a is None:
         return [label, runs or "0", "—", "—", "—", "—", "—", "—"]
-    return [label, runs or str(a["runs"]), f"{a['moves']:,}", f"{a['reached']} of {a['runs']}", _pct(a["best_success"]),
-            _pct(a["lift_last"]), _pct(a["crash_last"]), _num(a["return_last"])]
+    return [label, runs or str(a["runs"]), f"{a['moves']:,}", f"{a['reached']} of {a['runs']}", pct(a["best_success"]),
+            pct(a["lift_last"]), pct(a["crash_last"]), num(a["return_last"])]
 
 
 ARM_HEADER = ["arm", "runs", "moves", f"seeds with success ≥ {common.SOLVED} in some evaluation",
@@ -555,7 +467,7 @@ def section(ctx: ReportContext) -> str:
              f"2 of its 3 seeds reach a success rate ≥ {common.SOLVED} in some evaluation; else **lifts more, does "
              "not learn** if its lift rate over the last 3 evaluations is above the claim arm's over its last 3 "
              "evaluations at or before the arm's budget ("
-             + ", ".join(f"{_pct(v)} at ≤ {b:,} moves" for b, v in base_lift.items())
+             + ", ".join(f"{pct(v)} at ≤ {b:,} moves" for b, v in base_lift.items())
              + f"); else **not shown at this budget**; with fewer than {MIN_RUNS} runs, **not resolved**. The "
              "returns are each arm's own reward (not comparable across rewards).", "",
              md_table(ARM_HEADER, rows), ""]
