@@ -587,15 +587,18 @@ def section(ctx: ReportContext) -> str:
          "sits at -1.1 (at 147k moves) to -1.9 (at about 260k) with std 0.26-0.29, beyond the action's bound where "
          "the clip hides it: \"open\" (> 0) is a 4- to 7-sigma draw, about 1e-5 to 1e-13 a move, so the release "
          "is never tried whatever it pays. With the gripper's mean bounded by tanh and its std kept at 0.6 "
-         "(`agents.bounded_policy.BoundedMeanPolicy`), the same policy's training episodes succeed within 10k "
-         "moves (27 of 1,214, then 50 of 1,207 in the next 9k moves). Hypothesis: the release is not learnt "
-         "because it is not explored.",
+         "(`agents.bounded_policy.BoundedMeanPolicy`), the same policy's training episodes succeed from its first "
+         "9k moves on (27 of 1,214 episodes there, 6-8 % from 30k to 83k moves), but its deterministic policy had "
+         "not taken the release up after 83k moves (return 5.2-5.4, the carry ceiling): its gripper's mean sits "
+         "at -0.99 there, where the tanh passes on about 2 % of the gradient. Hypothesis: the release is not "
+         "learnt because it is not explored; the probe shows the fix explores it, not yet that it is learnt.",
          "the claim arms on this reading, with the fix on the IK env (PPO-IK: `BoundedMeanPolicy`, TD3-IK: "
          "gripper noise 0.6; TD3's actor bounds its mean by tanh already), by their target below. In joint control "
          "the gripper command is given every 0.05 s, where a few per cent chance of opening a step would drop a "
          "carried cube within a second, so the joint arms keep their own exploration. The policy option is "
          "tested (`tests/test_bounded_policy.py`: SB3's numbers when off, the bound, the fixed std, save and "
-         "load)."),
+         "load). Whether a bound that keeps the gradient (tanh saturates) learns the release sooner is not yet "
+         "tested."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
