@@ -80,7 +80,7 @@ def descent_episode(env: PandaPickPlaceWallIKEnv, seed: int, closed: bool, dz: f
 
 
 def descent_sweep(ctx) -> dict:
-    """Harness task: :func:`descent_episode` s (:func:`_sweep`) for the gripper closed before the descent and open
+    """Harness task: :func:`descent_episode` s (:func:`sweep_cases`) for the gripper closed before the descent and open
     (``params.closed``, booleans) at each height of ``params.dz_cm`` (cm above the scripted grasp's position)."""
     heights = ctx.params.get("dz_cm")
     if not isinstance(heights, list) or not heights or any(
@@ -89,11 +89,11 @@ def descent_sweep(ctx) -> dict:
     closed = ctx.params.get("closed", [True, False])
     if not isinstance(closed, list) or not closed or any(not isinstance(c, bool) for c in closed):
         raise ValueError(f"params.closed must be a non-empty list of booleans, got {closed!r}")
-    episodes = _sweep(ctx, [(c, h / 100.0) for c in closed for h in heights], descent_episode)
+    episodes = sweep_cases(ctx, [(c, h / 100.0) for c in closed for h in heights], descent_episode)
     return {"cases": len(closed), "heights": len(heights), "episodes_per_case": episodes}
 
 
-def _sweep(ctx, cases: list[tuple], episode) -> int:
+def sweep_cases(ctx, cases: list[tuple], episode) -> int:
     """Run ``params.episodes`` episodes of ``episode(env, seed, *case, lift, noise)`` for every case on the job's
     env (episode k reset with seed 1000·seed + k), the lifting move's noise of std ``params.noise`` drawn from
     one generator per case, seeded alike, so that every case sees the same draws; one curve row per episode.
@@ -126,11 +126,11 @@ def _episodes_and_lift(ctx) -> tuple[int, float]:
 
 
 def tilt_sweep(ctx) -> dict:
-    """Harness task: :func:`tilted_episode` s (:func:`_sweep`) for each axis of ``params.axes`` (roll, pitch) and
+    """Harness task: :func:`tilted_episode` s (:func:`sweep_cases`) for each axis of ``params.axes`` (roll, pitch) and
     each angle of ``params.tilt`` (degrees), the lifting move's noise a learner's exploration."""
     tilts = _tilts(ctx.params.get("tilt"))
     axes = ctx.params.get("axes", list(AXES))
     if not isinstance(axes, list) or not axes or any(a not in AXES for a in axes):
         raise ValueError(f"params.axes must be a non-empty list of {', '.join(AXES)}, got {axes!r}")
-    episodes = _sweep(ctx, [(axis, t) for axis in axes for t in tilts], tilted_episode)
+    episodes = sweep_cases(ctx, [(axis, t) for axis in axes for t in tilts], tilted_episode)
     return {"axes": len(axes), "tilts": len(tilts), "episodes_per_tilt": episodes}

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .grasp_tilt import VIOLATIONS, _sweep
+from .grasp_tilt import VIOLATIONS, sweep_cases
 
 if TYPE_CHECKING:  # the env modules load pybullet: imported where an episode runs, so that a config lists fast
     from envs.panda.pick_place import PandaPickPlaceWallIKEnv
@@ -67,7 +67,7 @@ def release_episode(env: PandaPickPlaceWallIKEnv, seed: int, pitch_deg: float, d
 
 
 def release_sweep(ctx) -> dict:
-    """Harness task: :func:`release_episode` s (:func:`grasp_tilt._sweep`: ``params.episodes`` per case, the same
+    """Harness task: :func:`release_episode` s (:func:`grasp_tilt.sweep_cases`: ``params.episodes`` per case, the same
     noise draws in every case) for each pitch of ``params.pitch`` (degrees) and each height of ``params.dz_cm``
     (cm above the scripted release position)."""
     pitches = ctx.params.get("pitch")
@@ -78,5 +78,5 @@ def release_sweep(ctx) -> dict:
     if not isinstance(heights, list) or not heights or any(
             isinstance(h, bool) or not isinstance(h, (int, float)) or not -3 <= h <= 15 for h in heights):
         raise ValueError(f"params.dz_cm must be a non-empty list of heights in cm in [-3, 15], got {heights!r}")
-    episodes = _sweep(ctx, [(float(t), h / 100.0) for t in pitches for h in heights], release_episode)
+    episodes = sweep_cases(ctx, [(float(t), h / 100.0) for t in pitches for h in heights], release_episode)
     return {"pitches": len(pitches), "heights": len(heights), "episodes_per_case": episodes}

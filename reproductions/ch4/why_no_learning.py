@@ -348,18 +348,20 @@ def _beaten_stops(cur: pd.DataFrame) -> str:
     return ", ".join(out) or "the stops are out of order"
 
 
+def _lift_and_end(run: pd.DataFrame) -> str:
+    """One run's first lift and its state over its last evaluations, as the H9 (b) and H10 (b) texts give them."""
+    lift = first_lift_moves(run)
+    a = arm_stats(run)
+    return ("first lift at " + (f"{lift[0]:,} moves" if lift else "no evaluation")
+            + f"; over its last 3 evaluations of {a['moves']:,} moves lift rate {pct(a['lift_last'])}, "
+            f"return {num(a['return_last'])}, best success {pct(a['best_success'])}")
+
+
 def one_hour_text(cur: pd.DataFrame) -> str:
     """H10 (b), read from ``why_one_hour``'s run (no rule): where the claim arm stood after its hour."""
     if cur.empty:
         return "not run yet"
-    parts = []
-    for seed, run in cur.groupby("seed"):
-        lift = first_lift_moves(run)
-        a = arm_stats(run)
-        parts.append(f"seed {seed}: first lift at " + (f"{lift[0]:,} moves" if lift else "no evaluation")
-                     + f"; over its last 3 evaluations of {a['moves']:,} moves lift rate {pct(a['lift_last'])}, "
-                     f"return {num(a['return_last'])}, best success {pct(a['best_success'])}")
-    return "; ".join(parts)
+    return "; ".join(f"seed {seed}: {_lift_and_end(run)}" for seed, run in cur.groupby("seed"))
 
 
 GRIP_RETURN = 0.9  # an evaluation return at or above this under the staged reward reaches at least the grip stage
@@ -374,13 +376,9 @@ def false_grip_text(cur: pd.DataFrame) -> str:
     for seed, run in cur.groupby("seed"):
         steps = pd.to_numeric(run["step"])
         grip = steps[pd.to_numeric(run["eval_return_mean"]) >= GRIP_RETURN]
-        lift = first_lift_moves(run)
-        a = arm_stats(run)
         parts.append(f"seed {seed}: return at the grip stage's level (≥ {GRIP_RETURN:g}) from "
-                     + (f"{int(grip.min()):,} moves" if not grip.empty else "no evaluation")
-                     + ", first lift at " + (f"{lift[0]:,} moves" if lift else "no evaluation")
-                     + f"; over its last 3 evaluations of {a['moves']:,} moves lift rate {pct(a['lift_last'])}, "
-                     f"return {num(a['return_last'])}, best success {pct(a['best_success'])}")
+                     + (f"{int(grip.min()):,} moves" if not grip.empty else "no evaluation") + ", "
+                     + _lift_and_end(run))
     return "; ".join(parts)
 
 
