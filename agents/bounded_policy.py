@@ -8,11 +8,18 @@ gripper's mean reached -1.9 with std 0.26 in the PPO-IK claim arm, so "open" (> 
 :class:`BoundedMeanPolicy` takes, through ``policy_kwargs`` (SB3's convention):
 
 - ``tanh_mean_dims``: action dimensions whose mean is ``tanh`` of the network's output, so it stays in (-1, 1)
-  and a draw across the box's middle stays within a few std of any mean the policy can reach; the others as SB3's;
+  and a draw across the box's middle stays within a few std of any mean the policy can reach; the others as SB3's.
+  Near the bound tanh passes on little of the gradient (2 % at a mean of -0.99), which is where a policy that
+  has learnt to hold its gripper closed keeps it;
+- ``clip_mean_dims``: action dimensions whose mean is the network's output clipped to [-1, 1], with a one-sided
+  gradient: inside the box it is the identity's (all of it), and outside it only the part that pulls the output
+  back towards the box is passed on, so that the output does not drift past the bound where the clip would hide it,
+  and a mean at the bound moves back at the full gradient's pace (issue 37's H11 (b)). The true gradient of a clip
+  is zero outside; this is a projected parameterisation, not the clip's derivative;
 - ``fixed_std``: one entry per action dimension, a std that is kept (not learnt) or ``None`` for SB3's learnt
   one (initialised from ``log_std_init`` as usual).
 
-Both default to off, and then the policy is SB3's in every number: the same draws for the same seed. A config
+All three default to off, and then the policy is SB3's in every number: the same draws for the same seed. A config
 names it by import path (``policy: "agents.bounded_policy:BoundedMeanPolicy"``); save and load round-trip both
 options, as SB3 stores a policy's constructor arguments.
 """
@@ -39,13 +46,38 @@ class _TanhOn(nn.Module):
         return torch.where(self.mask, torch.tanh(x), x)
 
 
+class _ClipBack(torch.autograd.Function):
+    """Clip to [-1, 1] where ``mask`` holds; backward passes the gradient inside the box and, outside it, only where
+    a descent step moves the value back towards the box (``grad < 0`` below -1, ``grad > 0`` above 1)."""
+
+    @staticmethod
+    def forward(ctx, x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        ctx.save_for_backward(x, mask)
+        return torch.where(mask, x.clamp(-1.0, 1.0), x)
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor):
+        x, mask = ctx.saved_tensors
+        outward = mask & (((x < -1.0) & (grad > 0)) | ((x > 1.0) & (grad < 0)))
+        return torch.where(outward, torch.zeros_like(grad), grad), None
+
+
+class _ClipOn(_TanhOn):
+    """:class:`_ClipBack` on the chosen last-axis entries of a tensor, the identity on the rest."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return _ClipBack.apply(x, self.mask.expand_as(x))
+
+
 class BoundedMeanPolicy(ActorCriticPolicy):
     """:class:`ActorCriticPolicy` with ``tanh_mean_dims`` (the mean of those dimensions bounded by tanh) and
-    ``fixed_std`` (one std per dimension kept fixed, ``None`` where learnt); see the module's docstring."""
+    ``clip_mean_dims`` (the mean clipped to the box, with a one-sided gradient) and ``fixed_std`` (one std per
+    dimension kept fixed, ``None`` where learnt); see the module's docstring."""
 
-    def __init__(self, *args, tanh_mean_dims: list[int] | None = None, fixed_std: list[float | None] | None = None,
-                 **kwargs):
+    def __init__(self, *args, tanh_mean_dims: list[int] | None = None, clip_mean_dims: list[int] | None = None,
+                 fixed_std: list[float | None] | None = None, **kwargs):
         self.tanh_mean_dims = [int(d) for d in (tanh_mean_dims or [])]
+        self.clip_mean_dims = [int(d) for d in (clip_mean_dims or [])]
         self.fixed_std = None if fixed_std is None else [None if s is None else float(s) for s in fixed_std]
         super().__init__(*args, **kwargs)
 
@@ -55,11 +87,17 @@ class BoundedMeanPolicy(ActorCriticPolicy):
             raise ValueError(f"BoundedMeanPolicy needs a Gaussian action distribution (a Box action space without "
                              f"gSDE), got {type(self.action_dist).__name__}")
         n = self.log_std.shape[0]
-        bad = [d for d in self.tanh_mean_dims if not 0 <= d < n]
-        if bad:
-            raise ValueError(f"tanh_mean_dims {bad} outside the action's {n} dimensions (0 to {n - 1})")
+        for name, dims in (("tanh_mean_dims", self.tanh_mean_dims), ("clip_mean_dims", self.clip_mean_dims)):
+            bad = [d for d in dims if not 0 <= d < n]
+            if bad:
+                raise ValueError(f"{name} {bad} outside the action's {n} dimensions (0 to {n - 1})")
+        both = sorted(set(self.tanh_mean_dims) & set(self.clip_mean_dims))
+        if both:
+            raise ValueError(f"dimensions {both} are in both tanh_mean_dims and clip_mean_dims: choose one bound each")
         if self.tanh_mean_dims:
             self.action_net = nn.Sequential(self.action_net, _TanhOn(self.tanh_mean_dims, n))
+        if self.clip_mean_dims:
+            self.action_net = nn.Sequential(self.action_net, _ClipOn(self.clip_mean_dims, n))
         if self.fixed_std is not None:
             if len(self.fixed_std) != n:
                 raise ValueError(f"fixed_std has {len(self.fixed_std)} entries {self.fixed_std!r}, but the action has "
@@ -76,5 +114,5 @@ class BoundedMeanPolicy(ActorCriticPolicy):
 
     def _get_constructor_parameters(self) -> dict:
         data = super()._get_constructor_parameters()
-        data.update(tanh_mean_dims=self.tanh_mean_dims, fixed_std=self.fixed_std)
+        data.update(tanh_mean_dims=self.tanh_mean_dims, clip_mean_dims=self.clip_mean_dims, fixed_std=self.fixed_std)
         return data

@@ -52,6 +52,29 @@ def test_tanh_mean_dims_bound_the_mean_and_fixed_std_is_not_learnt(tmp_path):
     assert torch.exp(loaded.policy.log_std).detach().numpy() == pytest.approx([0.6])
 
 
+def test_clip_mean_dims_clip_the_mean_and_pass_only_the_gradient_back_towards_the_box(tmp_path):
+    model = _model(clip_mean_dims=[0], fixed_std=[0.6])
+    clip = model.policy.action_net[1]
+    x = torch.tensor([[-3.0], [-0.5], [0.2], [2.0]], requires_grad=True)
+    assert clip(x).detach().numpy().ravel() == pytest.approx([-1.0, -0.5, 0.2, 1.0])
+    # d/dx of sum(w * clip(x)) with w = +1: a descent step lowers every entry; the entry below -1 must not go lower
+    (clip(x) * torch.ones(4, 1)).sum().backward()
+    assert x.grad.numpy().ravel() == pytest.approx([0.0, 1.0, 1.0, 1.0])
+    x.grad = None  # w = -1: a descent step raises every entry; the entry above 1 must not go higher
+    (clip(x) * -torch.ones(4, 1)).sum().backward()
+    assert x.grad.numpy().ravel() == pytest.approx([-1.0, -1.0, -1.0, 0.0])
+    with torch.no_grad():  # an output far below the bound: the mean sits at -1, and learning keeps it in the box
+        model.policy.action_net[0].bias.fill_(-5.0)
+    obs = np.zeros(3, dtype=np.float32)
+    assert _mean(model, obs)[0] == pytest.approx(-1.0)
+    model.learn(256)
+    assert -1.0 <= _mean(model, obs)[0] <= 1.0
+    model.save(tmp_path / "m.zip")
+    loaded = PPO.load(tmp_path / "m.zip", env=model.get_env(), device="cpu")
+    assert loaded.policy.clip_mean_dims == [0] and loaded.policy.tanh_mean_dims == []
+    assert _mean(loaded, obs) == pytest.approx(_mean(model, obs))
+
+
 def test_a_learnt_std_next_to_a_fixed_one_still_learns():
     model = PPO(BoundedMeanPolicy, "MountainCarContinuous-v0", n_steps=64, batch_size=32, n_epochs=2, seed=0,
                 device="cpu", policy_kwargs={"fixed_std": [None]})
@@ -62,6 +85,8 @@ def test_a_learnt_std_next_to_a_fixed_one_still_learns():
 
 @pytest.mark.parametrize("kwargs, match", [
     ({"tanh_mean_dims": [3]}, r"tanh_mean_dims \[3\] outside the action's 1 dimensions"),
+    ({"clip_mean_dims": [1]}, r"clip_mean_dims \[1\] outside the action's 1 dimensions"),
+    ({"tanh_mean_dims": [0], "clip_mean_dims": [0]}, r"dimensions \[0\] are in both"),
     ({"fixed_std": [0.5, 0.5]}, "fixed_std has 2 entries"),
     ({"fixed_std": [-1.0]}, "finite numbers > 0 or null"),
 ])
