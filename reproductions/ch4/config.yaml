@@ -936,13 +936,15 @@ experiments:
     thesis_ids: ["Fig 4.3", "Smoothness", "Terminations"]
     profiles:
       smoke: {<<: *smoke_ik, policy: {ppo_ik_t25: "agents.bounded_policy:BoundedMeanPolicy"},
-              hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: &open_std {<<: *quiet_std, tanh_mean_dims: [6], fixed_std: [null, null, null, null, null, null, 0.6]}}}}
+              hyperparams: {ppo_ik_t25: {n_steps: 8, batch_size: 8, n_epochs: 2, policy_kwargs: &open_std {<<: *quiet_std, clip_mean_dims: [6], fixed_std: [null, null, null, null, null, null, 0.6]}}}}
       # Twice the first arms' moves (147456, about an hour at 40 moves/s): the first run with H9's fix
       # (why_one_hour) first lifted at 101k moves and was still rising at 147k, and the probe behind H10 reached
-      # the carry stage's ceiling at about 230k. H11's fix, the gripper's mean bounded by tanh and its std kept
+      # the carry stage's ceiling at about 230k. H11's fix, the gripper's mean kept in the box and its std kept
       # at 0.6 (agents.bounded_policy), so that "open" stays a draw within two std of any mean the policy can
-      # reach (the probe's policy had mean -1.9 and std 0.26 there: a 7-sigma draw); the noisier gripper makes
-      # moves slower (more gripper motions): about 20-30 moves/s measured beside other jobs.
+      # reach (the probe's policy had mean -1.9 and std 0.26 there: a 7-sigma draw). The bound is the clip with a
+      # one-sided gradient (clip_mean_dims), not tanh: from the same plateau, tanh's mean sat at -0.99 for 83k
+      # moves without a release, the clip's learnt it in 37k (H11 (b)). The noisier gripper makes moves slower
+      # (more gripper motions): about 20-32 moves/s measured beside other jobs.
       medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 294912, eval_freq: 9216, checkpoint_freq: 18432,
                policy: {ppo_ik_t25: "agents.bounded_policy:BoundedMeanPolicy"},
                hyperparams: {ppo_ik_t25: {policy_kwargs: *open_std}},

@@ -588,15 +588,26 @@ def section(ctx: ReportContext) -> str:
          "(`agents.bounded_policy.BoundedMeanPolicy`), the same policy's training episodes succeed from its first "
          "9k moves on (27 of 1,214 episodes there, 6-8 % from 30k to 83k moves), but its deterministic policy had "
          "not taken the release up after 83k moves (return 5.2-5.4, the carry ceiling): its gripper's mean sits "
-         "at -0.99 there, where the tanh passes on about 2 % of the gradient. Hypothesis: the release is not "
-         "learnt because it is not explored; the probe shows the fix explores it, not yet that it is learnt.",
-         "the claim arms on this reading, with the fix on the IK env (PPO-IK: `BoundedMeanPolicy`, TD3-IK: "
-         "gripper noise 0.6; TD3's actor bounds its mean by tanh already), by their target below. In joint control "
+         "at -0.99 there, where the tanh passes on about 2 % of the gradient. A second unrecorded probe from the same "
+         "plateau with one change, the mean clipped to the box with a one-sided gradient (`clip_mean_dims`: "
+         "inside the box all of the gradient, outside it only what pulls the mean back) instead of tanh, had its "
+         "rule written before the run: if the deterministic evaluation's return exceeds the carry ceiling (6.0 "
+         "or more) in 2 consecutive evaluations within about 70k moves, a bound that keeps the gradient is what "
+         "the release needed; if it stays at or below 5.5 throughout, it is not. Outcome: met at 37k moves. The "
+         "gripper's mean at the last moves rose from -0.9 to -0.3 within 28k moves, the deterministic policy "
+         "succeeded at 37k and 46k moves (returns 8.63 and 8.74), and 41-54 % of the training episodes succeeded "
+         "there. Seen on the way, and not a cause: the plateau policy's own deterministic episode ends with the "
+         "cube wedged between the fingers (one finger at its open stop), where opening leaves it held; with the "
+         "policy's exploration noise on the same moves, opening at the last move frees the cube in 24 of 37 "
+         "episodes. Hypothesis: the release is not learnt because it is not explored, and, once explored, "
+         "because the bound passes too little of the gradient to learn it.",
+         "the claim arms on this reading, with the fix on the IK env (PPO-IK: `BoundedMeanPolicy` with the clip, "
+         "TD3-IK: gripper noise 0.6; TD3's actor bounds its mean by tanh, which these arms keep), by their target "
+         "below. In joint control "
          "the gripper command is given every 0.05 s, where a few per cent chance of opening a step would drop a "
          "carried cube within a second, so the joint arms keep their own exploration. The policy option is "
-         "tested (`tests/test_bounded_policy.py`: SB3's numbers when off, the bound, the fixed std, save and "
-         "load). Whether a bound that keeps the gradient (tanh saturates) learns the release sooner is not yet "
-         "tested."),
+         "tested (`tests/test_bounded_policy.py`: SB3's numbers when off, both bounds and the clip's one-sided "
+         "gradient, the fixed std, save and load)."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
