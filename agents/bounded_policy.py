@@ -1,4 +1,4 @@
-"""SB3's Gaussian actor-critic policy with two per-dimension options (issue 37's H11, the open command's reach).
+"""SB3's Gaussian actor-critic policy, and TD3's policy, with per-dimension bounds (issue 37's H11, the open command's reach).
 
 SB3's :class:`~stable_baselines3.common.policies.ActorCriticPolicy` draws actions from a Gaussian whose mean is
 unbounded and clips the draw to the action box. A dimension that is pushed to one end of the box for long (the
@@ -20,8 +20,12 @@ gripper's mean reached -1.9 with std 0.26 in the PPO-IK claim arm, so "open" (> 
   one (initialised from ``log_std_init`` as usual).
 
 All three default to off, and then the policy is SB3's in every number: the same draws for the same seed. A config
-names it by import path (``policy: "agents.bounded_policy:BoundedMeanPolicy"``); save and load round-trip both
+names it by import path (``policy: "agents.bounded_policy:BoundedMeanPolicy"``); save and load round-trip the
 options, as SB3 stores a policy's constructor arguments.
+
+:class:`BoundedTD3Policy` is TD3's policy (also TD3's in every number when off) with ``clip_action_dims``: TD3's
+actor ends in tanh, and its gripper output saturates as PPO's tanh-bounded mean did; on these dimensions the
+final tanh is replaced by the same clip with a one-sided gradient.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ import math
 
 import torch
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
 
@@ -115,4 +120,38 @@ class BoundedMeanPolicy(ActorCriticPolicy):
     def _get_constructor_parameters(self) -> dict:
         data = super()._get_constructor_parameters()
         data.update(tanh_mean_dims=self.tanh_mean_dims, clip_mean_dims=self.clip_mean_dims, fixed_std=self.fixed_std)
+        return data
+
+
+class _TanhOrClip(_TanhOn):
+    """The clip with a one-sided gradient (:class:`_ClipBack`) on the chosen last-axis entries, tanh on the rest."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        mask = self.mask.expand_as(x)
+        return torch.where(mask, _ClipBack.apply(x, mask), torch.tanh(x))
+
+
+class BoundedTD3Policy(TD3Policy):
+    """:class:`~stable_baselines3.td3.policies.TD3Policy` whose actor (and target actor) ends, on the dimensions of
+    ``clip_action_dims``, in the clip with a one-sided gradient instead of tanh; see the module's docstring."""
+
+    def __init__(self, *args, clip_action_dims: list[int] | None = None, **kwargs):
+        self.clip_action_dims = [int(d) for d in (clip_action_dims or [])]
+        super().__init__(*args, **kwargs)
+
+    def make_actor(self, features_extractor=None):
+        actor = super().make_actor(features_extractor)
+        if self.clip_action_dims:
+            n = actor.action_space.shape[0]
+            bad = [d for d in self.clip_action_dims if not 0 <= d < n]
+            if bad:
+                raise ValueError(f"clip_action_dims {bad} outside the action's {n} dimensions (0 to {n - 1})")
+            if not isinstance(actor.mu[-1], nn.Tanh):
+                raise ValueError(f"BoundedTD3Policy needs TD3's actor to end in tanh, got {actor.mu[-1]!r}")
+            actor.mu[-1] = _TanhOrClip(self.clip_action_dims, n)
+        return actor
+
+    def _get_constructor_parameters(self) -> dict:
+        data = super()._get_constructor_parameters()
+        data.update(clip_action_dims=self.clip_action_dims)
         return data

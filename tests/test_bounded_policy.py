@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-from stable_baselines3 import PPO
+from stable_baselines3 import PPO, TD3
 
-from agents.bounded_policy import BoundedMeanPolicy
+from agents.bounded_policy import BoundedMeanPolicy, BoundedTD3Policy
 from harness.algorithms import check_hyperparams, policy_class
 from harness.errors import ConfigError
 
@@ -104,3 +104,34 @@ def test_the_config_names_it_by_import_path_and_checks_its_kwargs():
         policy_class("ppo", "agents.nowhere:Policy")
     with pytest.raises(ConfigError, match="must be a subclass of ActorCriticPolicy"):
         policy_class("ppo", "collections:OrderedDict")
+
+
+def _td3(policy="MlpPolicy", seed=0, **policy_kwargs):
+    return TD3(policy, "Pendulum-v1", learning_starts=64, batch_size=32, train_freq=8, gradient_steps=4, seed=seed,
+               device="cpu", policy_kwargs=policy_kwargs or None)
+
+
+def test_bounded_td3_is_td3_when_off_and_clips_with_a_one_sided_gradient_when_on(tmp_path):
+    a = _td3(seed=5)
+    a.learn(160)  # each model learns right after it is built: seeding is global (torch's generator)
+    b = _td3(BoundedTD3Policy, seed=5)
+    b.learn(160)
+    for pa, pb in zip(a.policy.parameters(), b.policy.parameters()):
+        assert torch.equal(pa, pb)
+    model = _td3(BoundedTD3Policy, clip_action_dims=[0])
+    for actor in (model.actor, model.actor_target):  # both actors end in the clip
+        with torch.no_grad():
+            actor.mu[-2].bias.fill_(5.0)  # the last linear layer: an output far above the bound
+        assert float(actor(torch.zeros(1, 3))[0, 0]) == pytest.approx(1.0)
+    x = torch.tensor([[2.0], [0.3]], requires_grad=True)
+    model.actor.mu[-1](x).sum().backward()  # a descent step would lower both: the one above 1 may go lower
+    assert x.grad.numpy().ravel() == pytest.approx([1.0, 1.0])
+    model.learn(192)
+    model.save(tmp_path / "td3.zip")
+    loaded = TD3.load(tmp_path / "td3.zip", device="cpu")
+    assert isinstance(loaded.policy, BoundedTD3Policy) and loaded.policy.clip_action_dims == [0]
+    obs = np.zeros(3, dtype=np.float32)
+    assert loaded.predict(obs, deterministic=True)[0] == pytest.approx(model.predict(obs, deterministic=True)[0])
+    with pytest.raises(ValueError, match=r"clip_action_dims \[2\] outside the action's 1 dimensions"):
+        _td3(BoundedTD3Policy, clip_action_dims=[2])
+    assert policy_class("td3", "agents.bounded_policy:BoundedTD3Policy") is BoundedTD3Policy

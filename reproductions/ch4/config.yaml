@@ -968,12 +968,16 @@ experiments:
     envs: [PandaPickPlaceWallIK-staged-fixed-relative-between-place-v0]
     thesis_ids: ["Fig 4.4", "Smoothness"]
     profiles:
-      smoke: {<<: *smoke_ik, algorithms: [td3_ik_t01], hyperparams: {td3_ik_t01: {learning_starts: 8, batch_size: 8, action_noise: &open_noise {type: normal, sigma: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.6]}}}}
+      smoke: {<<: *smoke_ik, algorithms: [td3_ik_t01], policy: {td3_ik_t01: "agents.bounded_policy:BoundedTD3Policy"},
+              hyperparams: {td3_ik_t01: {learning_starts: 8, batch_size: 8, action_noise: &open_noise {type: normal, sigma: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.6]},
+                                         policy_kwargs: &open_actor {net_arch: [400, 300], clip_action_dims: [6]}}}}
       # about an hour a run: the first arm's 32000 moves took 32-33 min, its moves mostly the IK env's physics,
       # which quiet targets shorten; 64000 moves (a first estimate of its rate, to be replaced by a measured one)
-      # H11's fix as PPO-IK's: TD3's actor bounds its action by tanh already, and the gripper's noise is 0.6
+      # H11's fix as PPO-IK's: the gripper's noise is 0.6, and the actor's gripper output ends in the clip with a
+      # one-sided gradient instead of TD3's tanh (agents.bounded_policy.BoundedTD3Policy; H11 (b): tanh saturates)
       medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, total_timesteps: 64000, eval_freq: 4000, checkpoint_freq: 8000,
-               hyperparams: {td3_ik_t01: {action_noise: *open_noise}},
+               policy: {td3_ik_t01: "agents.bounded_policy:BoundedTD3Policy"},
+               hyperparams: {td3_ik_t01: {action_noise: *open_noise, policy_kwargs: *open_actor}},
                estimated_steps_per_s: {td3_ik_t01: 18}}
   td3_joint_staged:
     kind: rl

@@ -601,13 +601,13 @@ def section(ctx: ReportContext) -> str:
          "policy's exploration noise on the same moves, opening at the last move frees the cube in 24 of 37 "
          "episodes. Hypothesis: the release is not learnt because it is not explored, and, once explored, "
          "because the bound passes too little of the gradient to learn it.",
-         "the claim arms on this reading, with the fix on the IK env (PPO-IK: `BoundedMeanPolicy` with the clip, "
-         "TD3-IK: gripper noise 0.6; TD3's actor bounds its mean by tanh, which these arms keep), by their target "
-         "below. In joint control "
+         "the claim arms on this reading, with the fix on the IK env (PPO-IK: `BoundedMeanPolicy` with the clip; "
+         "TD3-IK: gripper noise 0.6, and its actor's gripper output ends in the same clip instead of TD3's tanh, "
+         "`BoundedTD3Policy`), by their target below. In joint control "
          "the gripper command is given every 0.05 s, where a few per cent chance of opening a step would drop a "
          "carried cube within a second, so the joint arms keep their own exploration. The policy option is "
          "tested (`tests/test_bounded_policy.py`: SB3's numbers when off, both bounds and the clip's one-sided "
-         "gradient, the fixed std, save and load)."),
+         "gradient, the fixed std, TD3's actor, save and load)."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
