@@ -104,10 +104,6 @@ envs:
     label: RL-IK, staged reward, fixed start, relative observation, grip between the fingers
     entry_point: "envs.panda.pick_place:PandaPickPlaceWallIKEnv"
     kwargs: {reward: staged, start_region: 0.0, observation: relative, grip_check: between}
-  PandaPickPlaceWall-staged-fixed-relative-between-v0:
-    label: joint control, staged reward, fixed start, relative observation, grip between the fingers
-    entry_point: "envs.panda.pick_place:PandaPickPlaceWallEnv"
-    kwargs: {reward: staged, start_region: 0.0, observation: relative, staged: {move_cost: 0.002}, grip_check: between}
   # H10's fix: a placed stage (envs.panda.reward.StagedReward.place) between the carry stage (7) and success
   # (10): the gripper open with the cube inside the tray, a finger still touching it or the cube still moving
   PandaPickPlaceWallIK-staged-fixed-relative-between-place-v0:
