@@ -51,6 +51,12 @@ class _TanhOn(nn.Module):
         return torch.where(self.mask, torch.tanh(x), x)
 
 
+def _check_dims(name: str, dims: list[int], n: int) -> None:
+    bad = [d for d in dims if not 0 <= d < n]
+    if bad:
+        raise ValueError(f"{name} {bad} outside the action's {n} dimensions (0 to {n - 1})")
+
+
 class _ClipBack(torch.autograd.Function):
     """Clip to [-1, 1] where ``mask`` holds; backward passes the gradient inside the box and, outside it, only where
     a descent step moves the value back towards the box (``grad < 0`` below -1, ``grad > 0`` above 1)."""
@@ -92,10 +98,8 @@ class BoundedMeanPolicy(ActorCriticPolicy):
             raise ValueError(f"BoundedMeanPolicy needs a Gaussian action distribution (a Box action space without "
                              f"gSDE), got {type(self.action_dist).__name__}")
         n = self.log_std.shape[0]
-        for name, dims in (("tanh_mean_dims", self.tanh_mean_dims), ("clip_mean_dims", self.clip_mean_dims)):
-            bad = [d for d in dims if not 0 <= d < n]
-            if bad:
-                raise ValueError(f"{name} {bad} outside the action's {n} dimensions (0 to {n - 1})")
+        _check_dims("tanh_mean_dims", self.tanh_mean_dims, n)
+        _check_dims("clip_mean_dims", self.clip_mean_dims, n)
         both = sorted(set(self.tanh_mean_dims) & set(self.clip_mean_dims))
         if both:
             raise ValueError(f"dimensions {both} are in both tanh_mean_dims and clip_mean_dims: choose one bound each")
@@ -143,9 +147,7 @@ class BoundedTD3Policy(TD3Policy):
         actor = super().make_actor(features_extractor)
         if self.clip_action_dims:
             n = actor.action_space.shape[0]
-            bad = [d for d in self.clip_action_dims if not 0 <= d < n]
-            if bad:
-                raise ValueError(f"clip_action_dims {bad} outside the action's {n} dimensions (0 to {n - 1})")
+            _check_dims("clip_action_dims", self.clip_action_dims, n)
             if not isinstance(actor.mu[-1], nn.Tanh):
                 raise ValueError(f"BoundedTD3Policy needs TD3's actor to end in tanh, got {actor.mu[-1]!r}")
             actor.mu[-1] = _TanhOrClip(self.clip_action_dims, n)
