@@ -207,6 +207,14 @@ def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_read
     # eight training arms, the scripted-noise half of H2, H6 and its fix, H8, H9 and H10
     assert md.count("**not run yet**") == 14
     assert "`crash_tray_rim`" in md and "the order breaks" in md
+    # the probes' entries follow the recorded ones, in their order, each with its outcome
+    names = ["**H10, a release cliff.**", "**H11, the open command out of reach.**", "**H12, a wedged cube.**",
+             "**H13, a drop every twenty moves.**", "**H14, out of moves.**", "**H15, the crest as a trap.**"]
+    at = [md.index(n) for n in names]
+    assert at == sorted(at)
+    for n, nxt in zip(names[2:], names[3:] + ["### "]):
+        body = md[md.index(n):md.index(nxt, md.index(n))]
+        assert "Outcome" in body or "Read as" in body, n
 
 
 # ---------------------------------------------------------------- H2: exploration per action dimension

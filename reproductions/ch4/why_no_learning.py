@@ -30,6 +30,7 @@ from reproductions.ch4.grasp_rules import (
     release_outcome,
     tilt_outcome,
 )
+from reproductions.ch4.why_probes import probe_hyps
 
 BASELINE = "ppo_ik"  # the claim arm: ppo_ik_t25 on the fixed start, transport over the wall, 49152 moves
 # (experiment, hypothesis, what it changes), in reading order
@@ -580,34 +581,7 @@ def section(ctx: ReportContext) -> str:
          "Read from a record, no rule: `why_one_hour`, the claim arm with H9's fix after the first arms' hour: "
          + one_hour_text(_curves(ctx, "why_one_hour")) + ". The fix, the placed stage (`StagedReward.place`), is "
          "tested (`tests/test_panda_root_cause.py`) and every claim arm on this reading uses it."),
-        ("H11, the open command out of reach.", "Found by unrecorded probes after H10's fix: the same policy, "
-         "trained on with the placed stage, stays at the carry ceiling, because the gripper's mean after the grip "
-         "sits at -1.1 (at 147k moves) to -1.9 (at about 260k) with std 0.26-0.29, beyond the action's bound where "
-         "the clip hides it: \"open\" (> 0) is a 4- to 7-sigma draw, about 1e-5 to 1e-13 a move, so the release "
-         "is never tried whatever it pays. With the gripper's mean bounded by tanh and its std kept at 0.6 "
-         "(`agents.bounded_policy.BoundedMeanPolicy`), the same policy's training episodes succeed from its first "
-         "9k moves on (27 of 1,214 episodes there, 6-8 % from 30k to 83k moves), but its deterministic policy had "
-         "not taken the release up after 83k moves (return 5.2-5.4, the carry ceiling): its gripper's mean sits "
-         "at -0.99 there, where the tanh passes on about 2 % of the gradient. A second unrecorded probe from the same "
-         "plateau with one change, the mean clipped to the box with a one-sided gradient (`clip_mean_dims`: "
-         "inside the box all of the gradient, outside it only what pulls the mean back) instead of tanh, had its "
-         "rule written before the run: if the deterministic evaluation's return exceeds the carry ceiling (6.0 "
-         "or more) in 2 consecutive evaluations within about 70k moves, a bound that keeps the gradient is what "
-         "the release needed; if it stays at or below 5.5 throughout, it is not. Outcome: met at 37k moves. The "
-         "gripper's mean at the last moves rose from -0.9 to -0.3 within 28k moves, the deterministic policy "
-         "succeeded at 37k and 46k moves (returns 8.63 and 8.74; at 55k, when the probe was stopped, it opened a "
-         "move early and returned 4.82), and 41-56 % of the training episodes succeeded from 37k moves on. Seen on the way, and not a cause: the plateau policy's own deterministic episode ends with the "
-         "cube wedged between the fingers (one finger at its open stop), where opening leaves it held; with the "
-         "policy's exploration noise on the same moves, opening at the last move frees the cube in 24 of 37 "
-         "episodes. Hypothesis: the release is not learnt because it is not explored, and, once explored, "
-         "because the bound passes too little of the gradient to learn it.",
-         "the claim arms on this reading, with the fix on the IK env (PPO-IK: `BoundedMeanPolicy` with the clip; "
-         "TD3-IK: gripper noise 0.6, and its actor's gripper output ends in the same clip instead of TD3's tanh, "
-         "`BoundedTD3Policy`), by their target below. In joint control "
-         "the gripper command is given every 0.05 s, where a few per cent chance of opening a step would drop a "
-         "carried cube within a second, so the joint arms keep their own exploration. The policy option is "
-         "tested (`tests/test_bounded_policy.py`: SB3's numbers when off, both bounds and the clip's one-sided "
-         "gradient, the fixed std, TD3's actor, save and load)."),
+        *probe_hyps(),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
