@@ -209,7 +209,8 @@ def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_read
     assert "`crash_tray_rim`" in md and "the order breaks" in md
     # the probes' entries follow the recorded ones, in their order, each with its outcome
     names = ["**H10, a release cliff.**", "**H11, the open command out of reach.**", "**H12, a wedged cube.**",
-             "**H13, a drop every twenty moves.**", "**H14, out of moves.**", "**H15, the crest as a trap.**"]
+             "**H13, a drop every twenty moves.**", "**H14, out of moves.**", "**H15, the crest as a trap.**",
+             "**H4 (c), grasped starts from the plateau.**"]
     at = [md.index(n) for n in names]
     assert at == sorted(at)
     for n, nxt in zip(names[2:], names[3:] + ["### "]):

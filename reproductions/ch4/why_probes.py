@@ -1,4 +1,4 @@
-"""The report's root-cause entries H11-H15 (issue 37), found and decided by unrecorded probes.
+"""The report's root-cause entries H11-H15 and H4 (c) (issue 37), found and decided by unrecorded probes.
 
 Each probe started from a saved policy of a claim-arm run on this reading, or ran scripted moves on the claim
 arms' env, and is short (minutes to tens of minutes). Its rule was written into its script before the run, and
@@ -107,7 +107,22 @@ H15 = (
 )
 
 
+H4C = (
+    "H4 (c), grasped starts from the plateau.",
+    "After H13-H15, H4's reading (a departure from the thesis, never a default) was asked again, from the "
+    "plateau rather than from scratch: the recorded H4 arm (`why_grasped_start`, above) ran only a screening budget. "
+    "Hypothesis: once half the training episodes start with the cube grasped and lifted, the carry pays and "
+    "the policy learns it, and with it an approach fast enough to leave moves for it.",
+    "an unrecorded probe: H13's control with one change, half of the training resets from the scripted grasp "
+    "(`grasped_start` 0.5), evaluated from the task's start as always. Rule before the run: **supported** if its "
+    "deterministic evaluation ends with D at 0.30 m or less, or a return of 4.5 or more, in at least 2 of its "
+    "6 evaluations, or succeeds once; **not supported** if none of that happens. Outcome: **not supported**. D "
+    "was 0.47-0.54 m and the return 2.52-2.91. No training episode succeeded, from either start (0 of about "
+    "8,600, half of them from the grasp). From the grasp, the policy carries the cube back towards its fixed "
+    "point in front of the wall: a policy that has learnt the plateau does not unlearn it in 55k moves.",
+)
+
 
 def probe_hyps() -> list[tuple[str, str, str]]:
-    """H11-H15 in reading order."""
-    return [H11, H12, H13, H14, H15]
+    """H11-H15 and H4 (c), in reading order."""
+    return [H11, H12, H13, H14, H15, H4C]
