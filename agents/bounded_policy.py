@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 
 import torch
+from stable_baselines3.common.distributions import DiagGaussianDistribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
@@ -94,7 +95,8 @@ class BoundedMeanPolicy(ActorCriticPolicy):
 
     def _build(self, lr_schedule) -> None:
         super()._build(lr_schedule)
-        if not hasattr(self, "log_std"):
+        # gSDE also has a log_std (one row per latent feature), so the distribution's class is what tells
+        if not isinstance(self.action_dist, DiagGaussianDistribution):
             raise ValueError(f"BoundedMeanPolicy needs a Gaussian action distribution (a Box action space without "
                              f"gSDE), got {type(self.action_dist).__name__}")
         n = self.log_std.shape[0]

@@ -95,6 +95,13 @@ def test_bad_options_name_the_value(kwargs, match):
         _model(**kwargs)
 
 
+def test_gsde_is_refused_by_name():
+    """gSDE's log_std is a matrix (latent features x action dimensions): the options would index the wrong axis."""
+    with pytest.raises(ValueError, match="without gSDE.*StateDependentNoiseDistribution"):
+        PPO(BoundedMeanPolicy, "Pendulum-v1", n_steps=64, batch_size=32, use_sde=True, device="cpu",
+            policy_kwargs={"fixed_std": [0.5]})
+
+
 def test_the_config_names_it_by_import_path_and_checks_its_kwargs():
     assert policy_class("ppo", PATH) is BoundedMeanPolicy
     check_hyperparams("ppo", {"policy_kwargs": {"tanh_mean_dims": [6], "fixed_std": [None] * 6 + [0.6]}}, "t", policy=PATH)
