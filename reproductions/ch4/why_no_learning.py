@@ -5,7 +5,8 @@ and the searches' failure, the recorded experiment that tests it, the rule for i
 Drawn from the records of ``why_observation``, ``why_exploration``, ``why_staged``, ``why_grasped_start``,
 ``why_combined`` (training arms: ppo_ik_t25 with one change each, seeds 200-202), ``why_budget`` (H5: the
 combined setting at four times their moves), ``why_noise_dims`` and ``reward_order`` (no learner), and of
-the claim arm ``ppo_ik`` as the training arms' baseline (at each arm's own budget) and for H5's slope. A
+the claim arm ``ppo_ik`` as the training arms' baseline (at each arm's own budget) and for H5's slope; the
+entries from unrecorded probes (H11-H15, H4 (c)) are :mod:`reproductions.ch4.why_probes`'s. A
 hypothesis whose runs have no records yet says so; a training arm with fewer than
 :data:`harness.verdicts.MIN_RUNS` complete runs is "not resolved".
 """
@@ -30,7 +31,7 @@ from reproductions.ch4.grasp_rules import (
     release_outcome,
     tilt_outcome,
 )
-from reproductions.ch4.why_probes import probe_hyps
+from reproductions.ch4.why_probes import PROBE_HYPS
 
 BASELINE = "ppo_ik"  # the claim arm: ppo_ik_t25 on the fixed start, transport over the wall, 49152 moves
 # (experiment, hypothesis, what it changes), in reading order
@@ -581,7 +582,7 @@ def section(ctx: ReportContext) -> str:
          "Read from a record, no rule: `why_one_hour`, the claim arm with H9's fix after the first arms' hour: "
          + one_hour_text(_curves(ctx, "why_one_hour")) + ". The fix, the placed stage (`StagedReward.place`), is "
          "tested (`tests/test_panda_root_cause.py`) and every claim arm on this reading uses it."),
-        *probe_hyps(),
+        *PROBE_HYPS,
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))

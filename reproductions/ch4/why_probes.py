@@ -123,6 +123,5 @@ H4C = (
 )
 
 
-def probe_hyps() -> list[tuple[str, str, str]]:
-    """H11-H15 and H4 (c), in reading order."""
-    return [H11, H12, H13, H14, H15, H4C]
+#: H11-H15 and H4 (c), in reading order
+PROBE_HYPS = (H11, H12, H13, H14, H15, H4C)
