@@ -971,6 +971,13 @@ experiments:
       # which quiet targets shorten; 64000 moves (a first estimate of its rate, to be replaced by a measured one)
       # H11's fix as PPO-IK's: the gripper's noise is 0.6, and the actor's gripper output ends in the clip with a
       # one-sided gradient instead of TD3's tanh (agents.bounded_policy.BoundedTD3Policy; H11 (b): tanh saturates)
+      # H16, the trust region (written before its first run, after H13-H15 and H4 (c) found PPO-IK's policy at a
+      # fixed point 3 cm in front of the wall, where success needs a 17 cm move, about 9 of its std, in a few
+      # states): PPO's clipped update moves the mean a fraction of a std per update, and the std must stay small
+      # for the grasp. TD3's actor follows the critic's gradient with no trust region. Test: this arm, 3 seeds.
+      # Rule: "supported" if some evaluation succeeds in >= 50 % of its episodes in >= 2 of 3 seeds; "not
+      # supported" if no evaluation of any seed succeeds once; else "not resolved". A support is not a
+      # confirmation: TD3 differs from PPO in more than the trust region (off-policy, a learnt critic).
       medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, total_timesteps: 64000, eval_freq: 4000, checkpoint_freq: 8000,
                policy: {td3_ik_t01: "agents.bounded_policy:BoundedTD3Policy"},
                hyperparams: {td3_ik_t01: {action_noise: *open_noise, policy_kwargs: *open_actor}},
