@@ -210,7 +210,7 @@ def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_read
     # the probes' entries follow the recorded ones, in their order, each with its outcome
     names = ["**H10, a release cliff.**", "**H11, the open command out of reach.**", "**H12, a wedged cube.**",
              "**H13, a drop every twenty moves.**", "**H14, out of moves.**", "**H15, the crest as a trap.**",
-             "**H4 (c), grasped starts from the plateau.**"]
+             "**H4 (c), grasped starts from the plateau.**", "**H16, the trust region.**"]
     at = [md.index(n) for n in names]
     assert at == sorted(at)
     for n, nxt in zip(names[2:], names[3:] + ["### "]):
@@ -458,6 +458,24 @@ def test_claim_arm_target_counts_seeds_that_reach_the_success_rate():
     assert target_outcome(0, 4, 5).startswith("**not met**")  # one run to go cannot make 3
     assert target_outcome(1, 3, 5).startswith("**open**") and "2 of 5 still to run" in target_outcome(1, 3, 5)
     assert target_outcome(2, 5, 5).startswith("**not met**")
+
+
+def test_trust_region_rule_counts_seeds_and_waits_for_every_seed():
+    import pandas as pd
+
+    from reproductions.ch4.why_no_learning import trust_region_outcome
+
+    def curves(best: list[float]) -> pd.DataFrame:  # one run per seed, two evaluations, the second at `best`
+        rows = [{"seed": s, "step": st, "eval_is_success": b if st == 2 else 0.0, "eval_cube_lifted": 1.0,
+                 "eval_return_mean": 3.0} for s, b in enumerate(best) for st in (1, 2)]
+        return pd.DataFrame(rows)
+
+    assert trust_region_outcome(curves([0.6, 0.5]), 3).startswith("**supported**")  # 2 of 3 already
+    assert trust_region_outcome(curves([0.0, 0.0, 0.0]), 3).startswith("**not supported**")
+    assert trust_region_outcome(curves([0.1, 0.0, 0.9]), 3).startswith("**not resolved**")  # one seed, or a success < 0.5
+    assert trust_region_outcome(curves([0.0, 0.0]), 3).startswith("**open**, 2 of 3")  # the third could still succeed
+    assert trust_region_outcome(pd.DataFrame(), 3).startswith("**not run yet**")
+    assert trust_region_outcome(curves([1.0]), 1).startswith("not judged")
 
 
 def test_claim_arm_table_lists_every_staged_arm_with_its_runs_so_far(tmp_path, monkeypatch):

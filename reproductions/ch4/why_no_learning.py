@@ -6,7 +6,8 @@ Drawn from the records of ``why_observation``, ``why_exploration``, ``why_staged
 ``why_combined`` (training arms: ppo_ik_t25 with one change each, seeds 200-202), ``why_budget`` (H5: the
 combined setting at four times their moves), ``why_noise_dims`` and ``reward_order`` (no learner), and of
 the claim arm ``ppo_ik`` as the training arms' baseline (at each arm's own budget) and for H5's slope; the
-entries from unrecorded probes (H11-H15, H4 (c)) are :mod:`reproductions.ch4.why_probes`'s. A
+entries from unrecorded probes (H11-H15, H4 (c)) are :mod:`reproductions.ch4.why_probes`'s, and H16 is read
+from the TD3-IK claim arm ``td3_ik_staged``. A
 hypothesis whose runs have no records yet says so; a training arm with fewer than
 :data:`harness.verdicts.MIN_RUNS` complete runs is "not resolved".
 """
@@ -439,6 +440,30 @@ def claim_arm_lines(ctx: ReportContext) -> list[str]:
             md_table(ARM_HEADER, rows), ""]
 
 
+TRUST_ARM, TRUST_OF = "td3_ik_staged", 3  # H16's arm and the seeds its rule counts
+
+
+def trust_region_outcome(cur: pd.DataFrame, planned: int) -> str:
+    """H16's rule (config.yaml, written before the arm's first run): "supported" if some evaluation succeeds in
+    ≥ common.SOLVED of its episodes in ≥ 2 of 3 seeds; "not supported" if no evaluation of any seed succeeds once;
+    else "not resolved". Counted over the complete runs; "open" until every seed is complete, unless supported."""
+    a = arm_stats(cur)
+    if planned < TRUST_OF:
+        return f"not judged on this profile's {planned} seed(s) (the medium profile runs {TRUST_OF})"
+    if a is None:
+        return "**not run yet** (no complete records in this profile)"
+    best = float(_col(cur, "eval_is_success").max())
+    txt = (f"{a['reached']} of {a['runs']} complete seeds reach {common.SOLVED} in some evaluation, the best "
+           f"evaluation's success {pct(best)}; over the last 3 evaluations the cube is lifted in {pct(a['lift_last'])}"
+           f" and the return is {num(a['return_last'])}, mean of seeds")
+    need = math.ceil(LEARNS_SHARE * TRUST_OF - 1e-9)
+    if a["reached"] >= need:
+        return f"**supported** ({txt})"
+    if a["runs"] < planned:  # a seed still to run could still change "not supported" or "not resolved"
+        return f"**open**, {a['runs']} of {planned} seeds complete ({txt})"
+    return f"**{'not supported' if best == 0 else 'not resolved'}** ({txt})"
+
+
 def section(ctx: ReportContext) -> str:
     """The markdown of the section (empty when none of its experiments has records)."""
     recs = load_records(ctx.results_root, ctx.profile, ctx.chapter)
@@ -583,6 +608,15 @@ def section(ctx: ReportContext) -> str:
          + one_hour_text(_curves(ctx, "why_one_hour")) + ". The fix, the placed stage (`StagedReward.place`), is "
          "tested (`tests/test_panda_root_cause.py`) and every claim arm on this reading uses it."),
         *PROBE_HYPS,
+        ("H16, the trust region.", "After H13-H15 and H4 (c): PPO-IK's policy settles at a fixed point in front "
+         "of the wall, and success needs a few large changes of the mean there (the 17 cm crossing, about 9 std). "
+         "PPO's clipped update moves the mean a fraction of a std per update, and the std must stay small for the "
+         "grasp. TD3's actor follows the critic's gradient with no trust region.",
+         f"the TD3-IK claim arm `{TRUST_ARM}` (below), the same task, reward and exploration scale: **supported** "
+         f"if some evaluation succeeds in ≥ {common.SOLVED} of its episodes in at least 2 of 3 seeds, **not "
+         "supported** if no evaluation of any seed succeeds once, else **not resolved**; a support would not "
+         "confirm it, as TD3 differs from PPO in more than the trust region (off-policy, a learnt critic). Outcome: "
+         + trust_region_outcome(_curves(ctx, TRUST_ARM), common.defined_runs(ctx, TRUST_ARM)) + "."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
