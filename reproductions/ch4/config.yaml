@@ -953,9 +953,10 @@ experiments:
     thesis_ids: ["Fig 4.3", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [ppo_joint_t27], hyperparams: {ppo_joint_t27: {n_steps: 128, batch_size: 64, n_epochs: 2}}, normalize: {ppo_joint_t27: {norm_obs: false}}}
-      # at least PPO-IK's wall time: its 294912 moves at about 25 moves/s are about 3.3 h, so 3.2 h at 270 steps/s
-      # (the first arm's 1044480 steps, three times over)
-      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 3133440, eval_freq: 195840, checkpoint_freq: 391680,
+      # at least PPO-IK's wall time: its seed 0 took 6,050 s (294912 moves at 48.7 moves/s, beside the chapter 3
+      # sweep), so 4800 rollouts of 512 steps take 6,590 s at the fastest rate of the first PPO arm's five runs
+      # (283-373 steps/s for 1044480 steps, also beside other work) and 8,680 s at the slowest; 16 evaluations as there
+      medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 2457600, eval_freq: 153600, checkpoint_freq: 307200,
                normalize: {ppo_joint_t27: {norm_obs: false}}, estimated_steps_per_s: {ppo_joint_t27: 270}}
   td3_ik_staged:
     kind: rl
