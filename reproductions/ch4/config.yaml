@@ -940,11 +940,12 @@ experiments:
       # reach (the probe's policy had mean -1.9 and std 0.26 there: a 7-sigma draw). The bound is the clip with a
       # one-sided gradient (clip_mean_dims), not tanh: from the same plateau, tanh's mean sat at -0.99 for 83k
       # moves without a release, the clip's learnt it in 37k (H11 (b)). The noisier gripper makes moves slower
-      # (more gripper motions): about 20-32 moves/s measured beside other jobs.
+      # (more gripper motions): about 20-32 moves/s measured beside other jobs before the runs; the runs themselves,
+      # alone on a core beside the chapter 3 sweep: 48.7 and 48.8 moves/s (seeds 0 and 1, 6,050 and 6,048 s).
       medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 294912, eval_freq: 9216, checkpoint_freq: 18432,
                policy: {ppo_ik_t25: "agents.bounded_policy:BoundedMeanPolicy"},
                hyperparams: {ppo_ik_t25: {policy_kwargs: *open_std}},
-               estimated_steps_per_s: {ppo_ik_t25: 25}}
+               estimated_steps_per_s: {ppo_ik_t25: 48}}
   ppo_joint_staged:
     kind: rl
     description: "PPO claim arm on issue 37's reading: ppo_joint_t27, staged reward, relative observation, no VecNormalize, grip between the fingers, placed stage (Fig 4.3, smoothness)"
@@ -953,7 +954,7 @@ experiments:
     thesis_ids: ["Fig 4.3", "Smoothness"]
     profiles:
       smoke: {<<: *smoke_joint, algorithms: [ppo_joint_t27], hyperparams: {ppo_joint_t27: {n_steps: 128, batch_size: 64, n_epochs: 2}}, normalize: {ppo_joint_t27: {norm_obs: false}}}
-      # at least PPO-IK's wall time: its seed 0 took 6,050 s (294912 moves at 48.7 moves/s, beside the chapter 3
+      # at least PPO-IK's wall time: its seeds 0-1 took 6,050 s (294912 moves at 48.7 moves/s, beside the chapter 3
       # sweep), so 4800 rollouts of 512 steps take 6,590 s at the fastest rate of the first PPO arm's five runs
       # (283-373 steps/s for 1044480 steps, also beside other work) and 8,680 s at the slowest; 16 evaluations as there
       medium: {<<: *quick, seeds: 5, n_eval_episodes: 10, total_timesteps: 2457600, eval_freq: 153600, checkpoint_freq: 307200,
