@@ -970,7 +970,8 @@ experiments:
               hyperparams: {td3_ik_t01: {learning_starts: 8, batch_size: 8, action_noise: &open_noise {type: normal, sigma: [0.05, 0.05, 0.05, 0.05, 0.05, 0.135, 0.6]},
                                          policy_kwargs: &open_actor {net_arch: [400, 300], clip_action_dims: [6]}}}}
       # about an hour a run: the first arm's 32000 moves took 32-33 min, its moves mostly the IK env's physics,
-      # which quiet targets shorten; 64000 moves (a first estimate of its rate, to be replaced by a measured one)
+      # which quiet targets shorten; 64000 moves. Measured: 22.8 and 25.2 moves/s (seeds 0 and 1, 2,813 and 2,536 s,
+      # beside the chapter 3 sweep; about 12 moves/s over the 10000 random moves of learning_starts, 21-33 after)
       # H11's fix as PPO-IK's: the gripper's noise is 0.6, and the actor's gripper output ends in the clip with a
       # one-sided gradient instead of TD3's tanh (agents.bounded_policy.BoundedTD3Policy; H11 (b): tanh saturates)
       # H16, the trust region (written before its first run, after H13-H15 and H4 (c) found PPO-IK's policy at a
@@ -983,7 +984,7 @@ experiments:
       medium: {<<: *quick, seeds: 3, n_eval_episodes: 10, total_timesteps: 64000, eval_freq: 4000, checkpoint_freq: 8000,
                policy: {td3_ik_t01: "agents.bounded_policy:BoundedTD3Policy"},
                hyperparams: {td3_ik_t01: {action_noise: *open_noise, policy_kwargs: *open_actor}},
-               estimated_steps_per_s: {td3_ik_t01: 18}}
+               estimated_steps_per_s: {td3_ik_t01: 24}}
   td3_joint_staged:
     kind: rl
     description: "TD3 claim arm on issue 37's reading: td3_joint_t17, staged reward, relative observation, no VecNormalize, grip between the fingers, placed stage (Fig 4.4, smoothness)"
