@@ -638,3 +638,18 @@ def test_release_rule():
     assert release_outcome(pd.concat([cliff, still_loses]), {"placed"})[0] == "**not resolved**"
     assert release_outcome(cliff, {"placed"})[0].startswith("**not resolved**")
     assert release_outcome(pd.DataFrame(), {"placed"})[0] == "**not run yet**"
+
+
+def test_trust_premise_flags_an_arm_that_never_reaches_the_lift():
+    import pandas as pd
+
+    from reproductions.ch4.why_no_learning import trust_premise
+
+    def curves(lifted: list[float]) -> pd.DataFrame:  # one seed, one evaluation per entry
+        return pd.DataFrame([{"seed": 0, "step": i, "eval_cube_lifted": v} for i, v in enumerate(lifted)])
+
+    ppo = curves([0.0, 1.0, 1.0, 1.0])  # 75 %
+    assert "says little about the crossing" in trust_premise(curves([0.0, 0.0, 0.0, 1.0]), ppo)  # 25 % < 75 % / 2
+    same = trust_premise(curves([1.0, 1.0, 0.0, 1.0]), ppo)
+    assert "75 %" in same and "says little" not in same
+    assert trust_premise(pd.DataFrame(), ppo) == "" and trust_premise(ppo, pd.DataFrame()) == ""

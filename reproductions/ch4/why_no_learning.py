@@ -464,6 +464,19 @@ def trust_region_outcome(cur: pd.DataFrame, planned: int) -> str:
     return f"**{'not supported' if best == 0 else 'not resolved'}** ({txt})"
 
 
+def trust_premise(cur: pd.DataFrame, ref: pd.DataFrame) -> str:
+    """Whether H16's arm reached the fixed point its hypothesis is about: the share of its evaluations (complete
+    runs) that lift the cube against PPO-IK's claim arm's (``ref``); empty when either has no runs."""
+    if cur.empty or ref.empty:
+        return ""
+    own, base = float(_col(cur, "eval_cube_lifted").mean()), float(_col(ref, "eval_cube_lifted").mean())
+    txt = f"TD3-IK's evaluations lift the cube in {pct(own)} of their episodes, PPO-IK's (`ppo_ik_staged`) in {pct(base)}"
+    if own < base / 2:
+        return (f"; {txt}: TD3-IK rarely reaches the lifted fixed point the hypothesis is about, so this outcome "
+                "says little about the crossing")
+    return f"; {txt}"
+
+
 def section(ctx: ReportContext) -> str:
     """The markdown of the section (empty when none of its experiments has records)."""
     recs = load_records(ctx.results_root, ctx.profile, ctx.chapter)
@@ -616,7 +629,8 @@ def section(ctx: ReportContext) -> str:
          f"if some evaluation succeeds in ≥ {common.SOLVED} of its episodes in at least 2 of 3 seeds, **not "
          "supported** if no evaluation of any seed succeeds once, else **not resolved**; a support would not "
          "confirm it, as TD3 differs from PPO in more than the trust region (off-policy, a learnt critic). Outcome: "
-         + trust_region_outcome(_curves(ctx, TRUST_ARM), common.defined_runs(ctx, TRUST_ARM)) + "."),
+         + trust_region_outcome(_curves(ctx, TRUST_ARM), common.defined_runs(ctx, TRUST_ARM))
+         + trust_premise(_curves(ctx, TRUST_ARM), _curves(ctx, "ppo_ik_staged")) + "."),
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))
