@@ -210,7 +210,8 @@ def test_reward_order_task_logs_one_row_a_policy_and_reward_and_the_section_read
     # the probes' entries follow the recorded ones, in their order, each with its outcome
     names = ["**H10, a release cliff.**", "**H11, the open command out of reach.**", "**H12, a wedged cube.**",
              "**H13, a drop every twenty moves.**", "**H14, out of moves.**", "**H15, the crest as a trap.**",
-             "**H4 (c), grasped starts from the plateau.**", "**H16, the trust region.**"]
+             "**H4 (c), grasped starts from the plateau.**", "**H16, the trust region.**",
+             "**H17, too large or too noisy a step.**"]
     at = [md.index(n) for n in names]
     assert at == sorted(at)
     for n, nxt in zip(names[2:], names[3:] + ["### "]):

@@ -6,7 +6,7 @@ Drawn from the records of ``why_observation``, ``why_exploration``, ``why_staged
 ``why_combined`` (training arms: ppo_ik_t25 with one change each, seeds 200-202), ``why_budget`` (H5: the
 combined setting at four times their moves), ``why_noise_dims`` and ``reward_order`` (no learner), and of
 the claim arm ``ppo_ik`` as the training arms' baseline (at each arm's own budget) and for H5's slope; the
-entries from unrecorded probes (H11-H15, H4 (c)) are :mod:`reproductions.ch4.why_probes`'s, and H16 is read
+entries from unrecorded probes (H11-H15, H4 (c), H17) are :mod:`reproductions.ch4.why_probes`'s, and H16 is read
 from the TD3-IK claim arm ``td3_ik_staged``. A
 hypothesis whose runs have no records yet says so; a training arm with fewer than
 :data:`harness.verdicts.MIN_RUNS` complete runs is "not resolved".
@@ -32,7 +32,7 @@ from reproductions.ch4.grasp_rules import (
     release_outcome,
     tilt_outcome,
 )
-from reproductions.ch4.why_probes import PROBE_HYPS
+from reproductions.ch4.why_probes import LATE_PROBES, PROBE_HYPS
 
 BASELINE = "ppo_ik"  # the claim arm: ppo_ik_t25 on the fixed start, transport over the wall, 49152 moves
 # (experiment, hypothesis, what it changes), in reading order
@@ -631,6 +631,7 @@ def section(ctx: ReportContext) -> str:
          "confirm it, as TD3 differs from PPO in more than the trust region (off-policy, a learnt critic). Outcome: "
          + trust_region_outcome(_curves(ctx, TRUST_ARM), common.defined_runs(ctx, TRUST_ARM))
          + trust_premise(_curves(ctx, TRUST_ARM), _curves(ctx, "ppo_ik_staged")) + "."),
+        *LATE_PROBES,
     ]
     for i, (name, what, test) in enumerate(hyps, 1):
         lines.append(f"{i}. **{name}** {what}" + (f" Test and outcome: {test}" if test else ""))

@@ -1,4 +1,4 @@
-"""The report's root-cause entries H11-H15 and H4 (c) (issue 37), found and decided by unrecorded probes.
+"""The report's root-cause entries H11-H15, H4 (c) and H17 (issue 37), found and decided by unrecorded probes.
 
 Each probe started from a saved policy of a claim-arm run on this reading, or ran scripted moves on the claim
 arms' env, and is short (minutes to tens of minutes). Its rule was written into its script before the run, and
@@ -123,5 +123,27 @@ H4C = (
 )
 
 
-#: H11-H15 and H4 (c), in reading order
+H17 = (
+    "H17, too large or too noisy a step.",
+    "Seen in both of PPO-IK's claim-arm seeds (`ppo_ik_t25`: learning rate 2.2e-4, 256 moves a rollout, "
+    "minibatches of 64, 5 epochs, clip 0.3): at every evaluation the clip fraction is 0.15-0.50 and the "
+    "approximate KL 0.03-0.19, so up to half of a minibatch carries no gradient. That is because the position "
+    "std is only about 0.04, so a small change of the mean moves the probability ratio far. Hypothesis: PPO's steps are too "
+    "large (a) or too noisy (b) to climb past the fixed point in front of the wall.",
+    "two unrecorded probes with H13's protocol (the claim arm's seed 0 best model at 82,944 moves, 55,296 moves "
+    "on, 6 deterministic evaluations, the same seeds; H13's arm A, the claim arm's exact setting, is the "
+    "control: return 3.09-3.58, D 0.37-0.45 m), one change each: (a) `target_kl` 0.01, so SB3 stops an update's "
+    "epochs once the approximate KL passes 0.015; (b) 2,048 moves a rollout and minibatches of 512, 8 times "
+    "each. Rule before the run, per probe, H14 (b)'s: **supported** if the deterministic evaluation ends with D "
+    "at 0.30 m or less, or a return of 4.5 or more, in at least 2 of its 6 evaluations, or succeeds once; **not "
+    "supported** if none of that happens. Outcome: **not supported** for both. (a) brought the clip fraction "
+    "down to 0.04-0.10 and the KL to 0.008-0.027; D was 0.43-0.48 m and the return 2.87-3.14. (b) had a clip "
+    "fraction of 0.09-0.18 and a KL of 0.021-0.037; D was 0.40-0.51 m and the return 2.71-3.40. Neither had a "
+    "training episode that succeeded (0 of about 6,950 each), and 41-57 % of them lifted the cube (the control's: "
+    "44-64 %). A smaller or steadier step keeps the policy at the same fixed point. As with H16, the limit is "
+    "not in how far PPO moves per update.",
+)
+
+#: H11-H15 and H4 (c), in reading order, before H16 (a recorded arm); H17 follows H16
 PROBE_HYPS = (H11, H12, H13, H14, H15, H4C)
+LATE_PROBES = (H17,)
